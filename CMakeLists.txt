@@ -1,0 +1,28 @@
+cmake_minimum_required(VERSION 3.20)
+project(baxter_guard VERSION 0.1.0 LANGUAGES CXX)
+
+# PCLConfig resets policies, so cmake_policy(SET) cannot silence CMP0144/CMP0167 under CMake 4:
+# the defaults have to be set before find_package(PCL) (DESIGN §6).
+set(CMAKE_POLICY_DEFAULT_CMP0144 NEW)
+set(CMAKE_POLICY_DEFAULT_CMP0167 NEW)
+
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_POSITION_INDEPENDENT_CODE ON)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE RelWithDebInfo CACHE STRING "Build type" FORCE)
+endif()
+
+option(BAXTER_GUARD_BUILD_TESTS "Build the gtest suite (run by ctest)" OFF)
+
+include(cmake/Dependencies.cmake)
+
+add_subdirectory(cpp/baxter_guard)
+if(SKBUILD)
+  add_subdirectory(cpp/bindings)
+endif()
+if(BAXTER_GUARD_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(cpp/tests)
+endif()

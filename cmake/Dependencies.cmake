@@ -1,0 +1,22 @@
+# Third-party dependencies of the core, all from Debian 12 packages (DESIGN §6).
+find_package(Eigen3 3.3 REQUIRED NO_MODULE)
+find_package(PCL 1.12 REQUIRED COMPONENTS common kdtree search)
+find_package(orocos_kdl REQUIRED)
+find_package(urdfdom REQUIRED)
+
+# Debian's kdl_parserConfig.cmake chains to ament and needs ament_package in the build's Python,
+# which an isolated or venv build does not have: locate the library and header directly.
+find_library(KDL_PARSER_LIBRARY NAMES kdl_parser REQUIRED)
+find_path(KDL_PARSER_INCLUDE_DIR kdl_parser/kdl_parser.hpp REQUIRED)
+add_library(baxter_guard_kdl_parser INTERFACE)
+target_include_directories(baxter_guard_kdl_parser SYSTEM INTERFACE ${KDL_PARSER_INCLUDE_DIR})
+target_link_libraries(baxter_guard_kdl_parser INTERFACE ${KDL_PARSER_LIBRARY})
+
+# Third-party headers are SYSTEM so that -Werror-clean means clean for our own code only.
+add_library(baxter_guard_thirdparty INTERFACE)
+target_include_directories(baxter_guard_thirdparty SYSTEM INTERFACE
+  ${PCL_INCLUDE_DIRS} ${orocos_kdl_INCLUDE_DIRS} ${urdfdom_INCLUDE_DIRS})
+target_link_libraries(baxter_guard_thirdparty INTERFACE
+  Eigen3::Eigen ${PCL_LIBRARIES} ${orocos_kdl_LIBRARIES} ${urdfdom_LIBRARIES}
+  baxter_guard_kdl_parser)
+target_compile_definitions(baxter_guard_thirdparty INTERFACE ${PCL_DEFINITIONS})

@@ -1,0 +1,9 @@
+# The core library: PCL, Eigen, KDL, urdfdom. No pybind11, no Python.
+add_library(baxter_guard_core STATIC
+  kinematics/robot_model.cpp
+  kinematics/skeleton.cpp
+  versions.cpp
+)
+target_include_directories(baxter_guard_core PUBLIC ${PROJECT_SOURCE_DIR}/cpp)
+target_link_libraries(baxter_guard_core PUBLIC baxter_guard_thirdparty)
+target_compile_options(baxter_guard_core PRIVATE -Wall -Wextra -Wpedantic -Wshadow -Werror)

@@ -1,0 +1,11 @@
+# The only pybind11 code: the private extension module baxter_guard._core.
+find_package(Python 3.10 REQUIRED COMPONENTS Interpreter Development.Module)
+find_package(pybind11 2.10 CONFIG REQUIRED)
+
+pybind11_add_module(_core MODULE
+  module.cpp
+  bind_kinematics.cpp
+)
+target_link_libraries(_core PRIVATE baxter_guard_core)
+target_compile_options(_core PRIVATE -Wall -Wextra -Werror)
+install(TARGETS _core LIBRARY DESTINATION baxter_guard COMPONENT python)

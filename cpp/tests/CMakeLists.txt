@@ -1,0 +1,12 @@
+# gtest suite of the core, one executable per source file under test; run by ctest.
+find_package(GTest REQUIRED)
+include(GoogleTest)
+
+set(BAXTER_GUARD_URDF_DIR "${PROJECT_SOURCE_DIR}/urdf")
+foreach(name robot_model skeleton)
+  add_executable(test_${name} test_${name}.cpp)
+  target_link_libraries(test_${name} PRIVATE baxter_guard_core GTest::gtest_main)
+  target_compile_definitions(test_${name} PRIVATE BAXTER_GUARD_URDF_DIR="${BAXTER_GUARD_URDF_DIR}")
+  target_compile_options(test_${name} PRIVATE -Wall -Wextra -Werror)
+  gtest_discover_tests(test_${name})
+endforeach()

@@ -1,0 +1,1 @@
+"""baxter_guard."""
