@@ -26,3 +26,6 @@ if(BAXTER_GUARD_BUILD_TESTS)
   enable_testing()
   add_subdirectory(cpp/tests)
 endif()
+
+# Robot data the package owns (skeleton definitions, test robots), shipped inside the wheel.
+install(DIRECTORY urdf/ DESTINATION baxter_guard/urdf COMPONENT python)

@@ -1,0 +1,11 @@
+"""The `baxter-guard` command line. Each subcommand lives in its own module of this package."""
+
+from __future__ import annotations
+
+from baxter_guard.cli import calibrate, config_cmd, demo, version  # noqa: F401  (they register on app)
+from baxter_guard.cli.app import app
+
+
+def main() -> None:
+    """Entry point of the `baxter-guard` script."""
+    app()

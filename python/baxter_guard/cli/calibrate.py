@@ -1,0 +1,82 @@
+"""`baxter-guard calibrate`: estimate T_camera_base from measured point pairs (paper section 2.3)."""
+
+from __future__ import annotations
+
+from enum import Enum
+from pathlib import Path
+from typing import Annotated
+
+import typer
+from rich.markup import escape
+from rich.table import Table
+
+from baxter_guard.atomic import write_json_atomic
+from baxter_guard.calibration import CalibrationError, calibrate, read_pairs_csv
+from baxter_guard.cli.app import app, console, fail
+
+RMS_WARNING_M = 0.010
+
+
+class CalibrationMethod(str, Enum):
+    rigid = "rigid"
+    exact4 = "exact4"
+
+
+@app.command("calibrate")
+def calibrate_command(
+    pairs: Annotated[
+        Path,
+        typer.Argument(
+            help="CSV with header x_base,y_base,z_base,x_camera,y_camera,z_camera (metres, any column order).",
+            show_default=False,
+        ),
+    ],
+    output: Annotated[Path, typer.Option("--output", "-o", help="Calibration JSON to write.")] = Path(
+        "calibration.json"
+    ),
+    method: Annotated[
+        CalibrationMethod,
+        typer.Option(help="rigid: least squares over N >= 4 pairs; exact4: the paper's eq. 4 on exactly 4 pairs."),
+    ] = CalibrationMethod.rigid,
+) -> None:
+    """Estimate T_camera_base (robot base -> camera, eq. 3) from >= 4 point pairs.
+
+    Each CSV row is one point measured in both frames (base: end-effector forward kinematics; camera: picked in the cloud).
+
+    Prints the residual of every pair and the RMS, and warns when the RMS exceeds 10 mm.
+
+    Example:
+
+        baxter-guard calibrate pairs.csv -o calibration.json --method rigid
+    """
+    try:
+        points_base, points_camera = read_pairs_csv(pairs)
+    except OSError as e:
+        raise fail(escape(f"cannot read {pairs}: {e.strerror or e}")) from None
+    except CalibrationError as e:  # names the file and line already
+        raise fail(escape(str(e))) from None
+    try:
+        result = calibrate(points_base, points_camera, method=method.value)
+    except CalibrationError as e:
+        raise fail(escape(f"{pairs}: {e}")) from None
+    try:
+        write_json_atomic(output, result.to_json())
+    except OSError as e:
+        raise fail(escape(f"cannot write {output}: {e.strerror or e}")) from None
+
+    table = Table(title=f"Calibration residuals ({result.method}, {len(result.residuals_m)} pairs)")
+    table.add_column("pair", justify="right")
+    table.add_column("x_base, y_base, z_base (m)", justify="right")
+    table.add_column("residual (mm)", justify="right")
+    worst = int(result.residuals_m.argmax())
+    for i, (point, residual) in enumerate(zip(points_base, result.residuals_m)):
+        style = "bold" if i == worst else None
+        table.add_row(str(i), ", ".join(f"{v:.3f}" for v in point), f"{residual * 1e3:.2f}", style=style)
+    console.print(table)
+    console.print(f"RMS: {result.rms_m * 1e3:.2f} mm")
+    if result.rms_m > RMS_WARNING_M:
+        console.print(
+            f"[bold yellow]warning:[/] RMS {result.rms_m * 1e3:.1f} mm exceeds {RMS_WARNING_M * 1e3:.0f} mm; "
+            f"check the pairs (pair {worst} has the largest residual)"
+        )
+    console.print(f"wrote {escape(str(output))}")

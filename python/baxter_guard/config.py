@@ -1,0 +1,186 @@
+"""Typed configuration of the guard. Defaults are the paper's values (DESIGN §3); every value is
+configurable from TOML or YAML. Unknown keys and out-of-range values are rejected naming the key."""
+
+from __future__ import annotations
+
+import tomllib
+from pathlib import Path
+from typing import Any, Literal
+
+import yaml
+from pydantic import BaseModel, ConfigDict, Field, ValidationError, model_validator
+
+
+class ConfigError(ValueError):
+    """A configuration file or value that cannot be used; the message names the file and key."""
+
+
+class _Section(BaseModel):
+    model_config = ConfigDict(extra="forbid", validate_assignment=True)
+
+
+class RobotConfig(_Section):
+    name: str = Field("baxter", description="robot whose URDF and skeleton are built in ('baxter') or a label")
+    urdf: Path | None = Field(None, description="URDF file; default: Baxter from the example-robot-data package")
+    skeleton: Path | None = Field(None, description="skeleton definition YAML; default: urdf/<name>_skeleton.yaml")
+
+
+class CameraConfig(_Section):
+    """Depth camera intrinsics (eq. 1); defaults are the Kinect v1's."""
+
+    width: int = Field(640, gt=0, le=8192)
+    height: int = Field(480, gt=0, le=8192)
+    fx: float = Field(525.0, gt=0)
+    fy: float = Field(525.0, gt=0)
+    cx: float = 319.5
+    cy: float = 239.5
+    depth_unit_m: float = Field(0.001, gt=0, description="metres per depth-image unit (OpenNI: millimetres)")
+    min_depth_m: float = Field(0.5, ge=0, description="readings nearer than this are treated as no reading")
+    max_depth_m: float = Field(4.0, gt=0, description="readings farther than this are treated as no reading")
+
+    @model_validator(mode="after")
+    def _range(self) -> CameraConfig:
+        if self.min_depth_m >= self.max_depth_m:
+            raise ValueError(f"min_depth_m ({self.min_depth_m}) must be below max_depth_m ({self.max_depth_m})")
+        return self
+
+
+class SkeletonConfig(_Section):
+    spacing_m: float = Field(0.05, gt=0, le=0.5, description="max distance between interpolation points x_k (eq. 5)")
+
+
+class RoiConfig(_Section):
+    radius_m: float = Field(0.4, gt=0, le=3.0, description="r_ROI: points nearer the skeleton are in the ROI (eq. 7)")
+
+
+class SuperpixelConfig(_Section):
+    """Continuous k-means over the ROI (eq. 8, Remark 4)."""
+
+    count: int = Field(30, ge=1, le=1000, description="k_s, the number of superpixels")
+    max_iterations: int = Field(10, ge=1, le=1000, description="k-means iterations per frame at most")
+    tolerance_m: float = Field(1e-4, ge=0, description="stop when no mean moves more than this")
+
+
+class SelfIdentificationConfig(_Section):
+    robot_threshold_m: float = Field(0.05, gt=0, le=1.0, description="d_TH: a superpixel with a point this near the skeleton is robot (eq. 9)")
+
+
+class SphereModelConfig(_Section):
+    """The robot model update law (§3.3.3, eq. 10)."""
+
+    filter_factor: float = Field(0.9, ge=0, lt=1, description="k_fr: weight of the previous radius (eq. 10)")
+    min_points: int = Field(20, ge=1, description="T_k: a sphere with fewer assigned points is not updated")
+    initial_radius_m: float = Field(0.0, ge=0, le=1.0, description="radius of a sphere before its first update")
+
+
+class ObstacleConfig(_Section):
+    object_radius_m: float = Field(0.3, gt=0, le=3.0, description="d_pd: superpixel means this near an end-effector are the object to operate (eq. 11)")
+    obstacle_radius_m: float = Field(0.3, gt=0, le=3.0, description="d_obs: superpixel means this near an arm's movable links are its obstacles (eq. 12)")
+
+
+class CollisionConfig(_Section):
+    filter_factor: float = Field(0.7, ge=0, lt=1, description="k_fo: weight of the previous collision point (eq. 13)")
+
+
+class AvoidanceConfig(_Section):
+    """The control law (eq. 14-20)."""
+
+    start_distance_m: float = Field(0.25, gt=0, description="d_o: avoidance starts below this distance (eq. 16)")
+    critical_distance_m: float = Field(0.08, gt=0, description="d_c: full avoidance speed at or below this distance (eq. 16)")
+    max_speed: float = Field(0.3, gt=0, le=5.0, description="v_max, m/s (eq. 16)")
+    restore_gain: float = Field(1.0, gt=0, description="K_r: gain of the restoring velocity (eq. 17), 1/s")
+    task_gain: float = Field(2.0, ge=0, description="K_e: gain on the end-effector position error (eq. 18), 1/s")
+    blend: float = Field(0.5, ge=0, le=1, description="alpha: avoidance vs. restoring blend in the null space (eq. 18)")
+    damping: float = Field(0.01, ge=0, description="damping of the pseudo-inverse near singularities")
+
+    @model_validator(mode="after")
+    def _ordered(self) -> AvoidanceConfig:
+        if self.critical_distance_m >= self.start_distance_m:
+            raise ValueError(
+                f"critical_distance_m ({self.critical_distance_m}) must be below start_distance_m ({self.start_distance_m})"
+            )
+        return self
+
+
+class MethodConfig(_Section):
+    """Which self-identification runs: the paper's ('proposed') or its ref. [15] ('previous')."""
+
+    name: Literal["proposed", "previous"] = "proposed"
+    previous_radius_m: float = Field(0.15, gt=0, le=1.0, description="previous method: ROI points this near the skeleton are robot")
+
+
+class GuardConfig(_Section):
+    """The whole configuration; each section is one stage of the pipeline or the controller."""
+
+    robot: RobotConfig = RobotConfig()
+    camera: CameraConfig = CameraConfig()
+    skeleton: SkeletonConfig = SkeletonConfig()
+    roi: RoiConfig = RoiConfig()
+    superpixels: SuperpixelConfig = SuperpixelConfig()
+    self_identification: SelfIdentificationConfig = SelfIdentificationConfig()
+    sphere_model: SphereModelConfig = SphereModelConfig()
+    obstacles: ObstacleConfig = ObstacleConfig()
+    collision: CollisionConfig = CollisionConfig()
+    avoidance: AvoidanceConfig = AvoidanceConfig()
+    method: MethodConfig = MethodConfig()
+
+
+def describe_validation_error(error: dict[str, Any]) -> str:
+    key = ".".join(str(part) for part in error["loc"]) or "(top level)"
+    if error["type"] == "extra_forbidden":
+        return f"{key}: unknown key"
+    message = error["msg"].removeprefix("Value error, ")
+    if "input" in error and not isinstance(error["input"], dict):
+        return f"{key}: {message} (got {error['input']!r})"
+    return f"{key}: {message}"
+
+
+def config_from_dict(data: dict[str, Any], source: str = "configuration") -> GuardConfig:
+    """Validate a plain dict into a GuardConfig; ConfigError lists every bad key of `source`."""
+    if not isinstance(data, dict):
+        raise ConfigError(f"{source}: expected a table of sections at the top level, got {type(data).__name__}")
+    try:
+        return GuardConfig.model_validate(data)
+    except ValidationError as e:
+        problems = "; ".join(describe_validation_error(err) for err in e.errors())
+        raise ConfigError(f"{source}: {problems}") from None
+
+
+def load_config(path: str | Path | None = None) -> GuardConfig:
+    """Load a TOML (.toml) or YAML (.yaml, .yml) file; None gives the defaults."""
+    if path is None:
+        return GuardConfig()
+    path = Path(path)
+    try:
+        text = path.read_text(encoding="utf-8")
+    except OSError as e:
+        raise ConfigError(f"cannot read config file '{path}': {e.strerror}") from None
+    suffix = path.suffix.lower()
+    try:
+        if suffix == ".toml":
+            data = tomllib.loads(text)
+        elif suffix in (".yaml", ".yml"):
+            data = yaml.safe_load(text) or {}
+        else:
+            raise ConfigError(f"config file '{path}': unknown format '{suffix}' (use .toml, .yaml or .yml)")
+    except (tomllib.TOMLDecodeError, yaml.YAMLError) as e:
+        raise ConfigError(f"config file '{path}' is not valid {suffix[1:].upper()}: {e}") from None
+    return config_from_dict(data, source=f"config file '{path}'")
+
+
+def dump_config(config: GuardConfig) -> str:
+    """The effective configuration as TOML text (written beside every run's outputs)."""
+    lines: list[str] = []
+    for section, values in config.model_dump(mode="json").items():
+        lines.append(f"[{section}]")
+        for key, value in values.items():
+            if value is None:
+                lines.append(f"# {key} = (default)")
+            elif isinstance(value, str):
+                lines.append(f'{key} = "{value}"')
+            elif isinstance(value, bool):
+                lines.append(f"{key} = {'true' if value else 'false'}")
+            else:
+                lines.append(f"{key} = {value!r}")
+        lines.append("")
+    return "\n".join(lines)

@@ -1,0 +1,54 @@
+"""The `baxter-guard` command line, run as a user would: through the installed script."""
+
+from __future__ import annotations
+
+import json
+import subprocess
+import sys
+import tomllib
+from pathlib import Path
+
+import numpy as np
+
+from baxter_guard.config import GuardConfig, config_from_dict
+
+SCRIPT = Path(sys.executable).parent / "baxter-guard"
+
+
+def run(*args: str, cwd: Path | None = None) -> subprocess.CompletedProcess:
+    return subprocess.run([str(SCRIPT), *args], capture_output=True, text=True, cwd=cwd, timeout=300)
+
+
+def test_version_names_every_library():
+    result = run("--version")
+    assert result.returncode == 0, result.stderr
+    lines = dict(line.split(" ", 1) for line in result.stdout.strip().splitlines())
+    assert set(lines) == {"baxter-guard", "PCL", "Eigen", "KDL", "Pinocchio"}
+    assert lines["PCL"].startswith("1.") and lines["Eigen"].startswith("3.")
+
+
+def test_config_dump_is_the_effective_config(tmp_path):
+    (tmp_path / "guard.yaml").write_text("roi:\n  radius_m: 0.5\n")
+    result = run("config", "--config", str(tmp_path / "guard.yaml"), "--dump")
+    assert result.returncode == 0, result.stderr
+    assert config_from_dict(tomllib.loads(result.stdout)).roi.radius_m == 0.5
+    assert run("config", "--dump").stdout == run("config", "--dump").stdout
+    assert config_from_dict(tomllib.loads(run("config", "--dump").stdout)) == GuardConfig()
+
+
+def test_config_error_exits_2_naming_the_key(tmp_path):
+    (tmp_path / "guard.toml").write_text("[roi]\nradius_m = -1\n")
+    result = run("config", "--config", str(tmp_path / "guard.toml"))
+    assert result.returncode == 2
+    assert "roi.radius_m" in result.stderr and "Traceback" not in result.stderr
+
+
+def test_demo_writes_its_outputs(tmp_path):
+    result = run("demo", "-o", str(tmp_path / "out"))
+    assert result.returncode == 0, result.stderr
+    summary = json.loads((tmp_path / "out" / "summary.json").read_text())
+    assert summary["joints"] == 19
+    assert summary["kdl_vs_pinocchio_max_abs_error"] < 1e-9
+    assert np.asarray(summary["T_camera_base"]).shape == (4, 4)
+    assert (tmp_path / "out" / "skeleton.png").stat().st_size > 1000
+    assert config_from_dict(tomllib.loads((tmp_path / "out" / "config.toml").read_text())) == GuardConfig()
