@@ -258,7 +258,9 @@ def test_csv_unexpected_column(tmp_path):
 def test_csv_bad_number_names_the_line(tmp_path):
     path = write_csv(tmp_path / "pairs.csv", *pairs(5))
     lines = path.read_text().splitlines()
-    lines[3] = lines[3].replace(lines[3].split(",")[4], " 0.4O1", 1)  # letter O for zero, in y_camera
+    fields = lines[3].split(",")
+    fields[CSV_COLUMNS.index("y_camera")] = " 0.4O1"  # letter O for zero
+    lines[3] = ",".join(fields)
     path.write_text("\n".join(lines) + "\n")
     with pytest.raises(CalibrationError, match=r"pairs\.csv line 4, column y_camera: not a number: '0\.4O1'"):
         read_pairs_csv(path)

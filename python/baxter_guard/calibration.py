@@ -20,12 +20,12 @@ import os
 from collections.abc import Mapping
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any, Literal
+from typing import Any, Literal, get_args
 
 import numpy as np
 
 Method = Literal["rigid", "exact4"]
-METHODS: tuple[str, ...] = ("rigid", "exact4")
+METHODS: tuple[str, ...] = get_args(Method)
 MIN_PAIRS = 4
 
 # Degenerate geometry: a point set is collinear (or coplanar) when the second (third) singular value
@@ -189,7 +189,9 @@ def read_pairs_csv(path: str | os.PathLike[str]) -> tuple[np.ndarray, np.ndarray
             try:
                 value = float(fields[k])
             except ValueError:
-                raise CalibrationError(f"{path} line {line}, column {CSV_COLUMNS[j]}: not a number: {fields[k]!r}") from None
+                raise CalibrationError(
+                    f"{path} line {line}, column {CSV_COLUMNS[j]}: not a number: {fields[k]!r}"
+                ) from None
             if not math.isfinite(value):
                 raise CalibrationError(f"{path} line {line}, column {CSV_COLUMNS[j]}: not finite: {fields[k]!r}")
             values[i, j] = value

@@ -41,7 +41,7 @@ def calibrate_command(
 ) -> None:
     """Estimate T_camera_base (robot base -> camera, eq. 3) from >= 4 point pairs.
 
-    Each CSV row is one point measured in both frames (base: end-effector forward kinematics; camera: picked in the cloud).
+    Each CSV row is one point in both frames (base: end-effector forward kinematics; camera: picked in the cloud).
 
     Prints the residual of every pair and the RMS, and warns when the RMS exceeds 10 mm.
 
@@ -52,17 +52,17 @@ def calibrate_command(
     try:
         points_base, points_camera = read_pairs_csv(pairs)
     except OSError as e:
-        raise fail(escape(f"cannot read {pairs}: {e.strerror or e}")) from None
+        raise fail(f"cannot read {pairs}: {e.strerror or e}") from None
     except CalibrationError as e:  # names the file and line already
-        raise fail(escape(str(e))) from None
+        raise fail(str(e)) from None
     try:
         result = calibrate(points_base, points_camera, method=method.value)
     except CalibrationError as e:
-        raise fail(escape(f"{pairs}: {e}")) from None
+        raise fail(f"{pairs}: {e}") from None
     try:
         write_json_atomic(output, result.to_json())
     except OSError as e:
-        raise fail(escape(f"cannot write {output}: {e.strerror or e}")) from None
+        raise fail(f"cannot write {output}: {e.strerror or e}") from None
 
     table = Table(title=f"Calibration residuals ({result.method}, {len(result.residuals_m)} pairs)")
     table.add_column("pair", justify="right")
