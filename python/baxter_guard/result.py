@@ -1,0 +1,49 @@
+"""What one frame of the guard produces (DESIGN §4), shared by the C++ core's façade and the
+numpy reference implementation."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+
+# Per-pixel and per-superpixel label codes (DESIGN §4).
+LABEL_NONE, LABEL_ROBOT, LABEL_OBSTACLE, LABEL_OBJECT, LABEL_OTHER = 0, 1, 2, 3, 4
+SUPERPIXEL_EMPTY = -1
+ARMS = ("left", "right")
+
+
+@dataclass
+class ArmResult:
+    """The collision pair of one arm (§3.5). Points are in the camera frame; None when no
+    obstacle of this arm was found this frame."""
+
+    distance: float | None = None  # filtered (eq. 13): from p_obstacle to the sphere model's surface
+    distance_raw: float | None = None
+    p_robot_camera: np.ndarray | None = None  # on the sphere surface, towards p_obstacle
+    p_obstacle_camera: np.ndarray | None = None  # filtered obstacle point p*_co (eq. 13)
+    p_robot_raw_camera: np.ndarray | None = None
+    p_obstacle_raw_camera: np.ndarray | None = None
+    sphere: int | None = None  # index of the sphere (x_k) of the filtered pair
+    obstacle_points: int = 0
+
+
+@dataclass
+class FrameResult:
+    """One frame's output. Camera-frame arrays; `to_base` gives base-frame collision points."""
+
+    index: int
+    t: float
+    labels: np.ndarray  # (H, W) uint8, LABEL_* codes
+    superpixel_means_camera: np.ndarray  # (k_s, 3)
+    superpixel_labels: np.ndarray  # (k_s,) int8: LABEL_* or SUPERPIXEL_EMPTY
+    superpixel_sizes: np.ndarray  # (k_s,) int64
+    superpixel_obstacle_arms: np.ndarray  # (k_s,) uint8 bit 0 left, bit 1 right
+    sphere_centres_camera: np.ndarray  # (K, 3): the x_k
+    sphere_radii: np.ndarray  # (K,) filtered radii r*_k (eq. 10)
+    sphere_counts: np.ndarray  # (K,) int64: robot points assigned to each sphere this frame
+    arms: dict[str, ArmResult]
+    valid_points: int
+    roi_points: int
+    robot_points: int
+    timings_ms: dict[str, float] = field(default_factory=dict)
