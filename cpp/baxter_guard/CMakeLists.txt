@@ -2,6 +2,14 @@
 add_library(baxter_guard_core STATIC
   kinematics/robot_model.cpp
   kinematics/skeleton.cpp
+  perception/classify.cpp
+  perception/cloud.cpp
+  perception/collision.cpp
+  perception/config.cpp
+  perception/kmeans.cpp
+  perception/pipeline.cpp
+  perception/roi.cpp
+  perception/sphere_model.cpp
   versions.cpp
 )
 target_include_directories(baxter_guard_core PUBLIC ${PROJECT_SOURCE_DIR}/cpp)

@@ -5,6 +5,7 @@ find_package(pybind11 2.10 CONFIG REQUIRED)
 pybind11_add_module(_core MODULE
   module.cpp
   bind_kinematics.cpp
+  bind_perception.cpp
 )
 target_link_libraries(_core PRIVATE baxter_guard_core)
 target_compile_options(_core PRIVATE -Wall -Wextra -Werror)

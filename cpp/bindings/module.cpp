@@ -9,10 +9,12 @@ namespace py = pybind11;
 
 namespace baxter_guard::bindings {
 void bindKinematics(py::module_& m);
+void bindPerception(py::module_& m);
 }
 
 PYBIND11_MODULE(_core, m) {
   m.doc() = "baxter_guard C++ core (private; use the baxter_guard package)";
   m.def("library_versions", &baxter_guard::libraryVersions, "Versions of PCL, Eigen and KDL compiled in.");
   baxter_guard::bindings::bindKinematics(m);
+  baxter_guard::bindings::bindPerception(m);
 }

@@ -57,6 +57,9 @@ void SkeletonModel::compute(const std::vector<Eigen::Isometry3d>& T_base_frame, 
   out.segment_end_camera.resize(3, n_segments);
   out.segment_arm.resize(segments_.size());
   out.segment_movable.resize(segments_.size());
+  out.segment_first_point.resize(segments_.size());
+  out.segment_divisions.resize(segments_.size());
+  out.segment_closes_chain.resize(segments_.size());
 
   std::vector<int> divisions(segments_.size());
   Eigen::Index n_points = 0;
@@ -79,6 +82,9 @@ void SkeletonModel::compute(const std::vector<Eigen::Isometry3d>& T_base_frame, 
     const Eigen::Vector3d ab = out.segment_end_camera.col(s) - a;
     const int m = divisions[s];
     const int last = segments_[s].closes_chain ? m : m - 1;
+    out.segment_first_point[s] = static_cast<std::int32_t>(k);
+    out.segment_divisions[s] = m;
+    out.segment_closes_chain[s] = segments_[s].closes_chain ? 1 : 0;
     for (int j = 0; j <= last; ++j, ++k) {
       // Eq. 5: x_k = X_i + (j / m) (X_{i+1} - X_i), k = i m + j.
       out.points_camera.col(k) = a + (static_cast<double>(j) / m) * ab;

@@ -1,0 +1,46 @@
+#pragma once
+// Segmentation of the ROI into robot, object to operate and per-arm obstacles (eq. 9, 11, 12),
+// and the previous method's fixed-radius rule (ref. [15]).
+
+#include "baxter_guard/kinematics/skeleton.hpp"
+#include "baxter_guard/perception/kmeans.hpp"
+#include "baxter_guard/perception/roi.hpp"
+
+#include <array>
+#include <cstdint>
+#include <vector>
+
+namespace baxter_guard {
+
+/// The movable links of each arm (eq. 12): their segments and the x_k on them.
+struct ArmLinks {
+  std::array<std::vector<std::int32_t>, 2> segments;  // [0] left, [1] right
+  std::array<std::vector<std::int32_t>, 2> spheres;
+  void build(const Skeleton& skeleton);
+};
+
+/// Exact distance from p to the nearest of `segment_ids`; `nearest` gets the closest point on it.
+float distanceToSegments(const std::vector<SegmentF>& segments, const std::vector<std::int32_t>& segment_ids, float px,
+                         float py, float pz, Eigen::Vector3f* nearest = nullptr);
+
+/// Per-point labels (Label codes) and obstacle-arm bit masks of the ROI points.
+struct PointLabels {
+  std::vector<std::uint8_t> label;
+  std::vector<std::uint8_t> arms;   // bit 0 left, bit 1 right
+  std::vector<std::uint8_t> robot;  // 1 for points of P_r
+};
+
+/// Eq. 9, 11, 12 on the superpixels, then onto their points. `superpixel_labels` gets Label codes
+/// or kEmptySuperpixel; `superpixel_arms` the obstacle bit masks.
+void classifySuperpixels(const RoiPoints& points, const std::vector<std::int32_t>& cluster, const ContinuousKMeans& kmeans,
+                         const std::vector<SegmentF>& segments, const ArmLinks& links,
+                         const Eigen::Matrix<double, 3, 2>& end_effectors, double robot_threshold_m,
+                         double object_radius_m, double obstacle_radius_m, std::vector<std::int8_t>& superpixel_labels,
+                         std::vector<std::uint8_t>& superpixel_arms, PointLabels& out);
+
+/// The previous method: d(p) < R is robot; other ROI points within r_ROI of an arm's movable links
+/// are that arm's obstacles; the rest is other.
+void classifyPrevious(const RoiPoints& points, const std::vector<SegmentF>& segments, const ArmLinks& links,
+                      double previous_radius_m, double roi_radius_m, PointLabels& out);
+
+}  // namespace baxter_guard

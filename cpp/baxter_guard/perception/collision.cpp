@@ -1,0 +1,60 @@
+#include "baxter_guard/perception/collision.hpp"
+
+#include <limits>
+
+namespace baxter_guard {
+
+double RobotSurface::distance(const Eigen::Vector3d& p, Eigen::Vector3d& surface, std::int32_t& sphere) const {
+  Eigen::Vector3d centre = p;
+  double radius = 0.0, best = std::numeric_limits<double>::infinity();
+  if (centres) {
+    // Sphere model: |p - x_k| - r*_k, nearest sphere first, ties to the lowest k.
+    for (const std::int32_t k : *spheres) {
+      const double d = (p - centres->col(k)).norm() - (*radii)[k];
+      if (d < best) best = d, sphere = k, centre = centres->col(k), radius = (*radii)[k];
+    }
+  } else {
+    Eigen::Vector3f nearest;
+    best = distanceToSegments(*segments, *segment_ids, static_cast<float>(p.x()), static_cast<float>(p.y()),
+                              static_cast<float>(p.z()), &nearest) - neighbourhood_radius;
+    centre = nearest.cast<double>();
+    radius = neighbourhood_radius;
+    sphere = -1;
+  }
+  const Eigen::Vector3d towards = p - centre;
+  const double length = towards.norm();
+  surface = length > 0 ? Eigen::Vector3d(centre + radius * towards / length) : centre;
+  return best;
+}
+
+Eigen::Vector3d CollisionFilter::filter(const Eigen::Vector3d& p_co) {
+  p_ = has_ ? Eigen::Vector3d(k_fo_ * p_ + (1.0 - k_fo_) * p_co) : p_co;  // eq. 13
+  has_ = true;
+  return p_;
+}
+
+void collisionPair(const RoiPoints& points, const PointLabels& labels, int arm, const RobotSurface& surface,
+                   CollisionFilter& filter, ArmCollision& out) {
+  out = ArmCollision{};
+  const std::uint8_t bit = static_cast<std::uint8_t>(1u << arm);
+  double best = std::numeric_limits<double>::infinity();
+  for (std::size_t i = 0; i < points.size(); ++i) {
+    if (!(labels.arms[i] & bit)) continue;
+    ++out.obstacle_points;
+    const Eigen::Vector3d p(points.x[i], points.y[i], points.z[i]);
+    Eigen::Vector3d surface_point;
+    std::int32_t sphere = -1;
+    const double d = surface.distance(p, surface_point, sphere);
+    if (d < best) best = d, out.p_obstacle_raw = p, out.p_robot_raw = surface_point;
+  }
+  if (out.obstacle_points == 0) {
+    filter.reset();  // the obstacle is gone: the next one starts unfiltered
+    return;
+  }
+  out.valid = true;
+  out.distance_raw = best;
+  out.p_obstacle = filter.filter(out.p_obstacle_raw);
+  out.distance = surface.distance(out.p_obstacle, out.p_robot, out.sphere);
+}
+
+}  // namespace baxter_guard

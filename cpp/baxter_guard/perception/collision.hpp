@@ -1,0 +1,45 @@
+#pragma once
+// The collision pair of each arm and its filter (§3.5, eq. 13).
+
+#include "baxter_guard/perception/classify.hpp"
+#include "baxter_guard/perception/frame_result.hpp"
+
+#include <Eigen/Core>
+
+#include <vector>
+
+namespace baxter_guard {
+
+/// The robot model an obstacle point is measured against: spheres (proposed) or the fixed-radius
+/// neighbourhood of the movable segments (previous method).
+struct RobotSurface {
+  const Eigen::Matrix3Xd* centres = nullptr;      // x_k, proposed method
+  const std::vector<double>* radii = nullptr;     // r*_k
+  const std::vector<std::int32_t>* spheres = nullptr;
+  const std::vector<SegmentF>* segments = nullptr;  // previous method
+  const std::vector<std::int32_t>* segment_ids = nullptr;
+  double neighbourhood_radius = 0.0;
+
+  /// Signed distance from p to the model's surface; `surface` gets the model point towards p.
+  double distance(const Eigen::Vector3d& p, Eigen::Vector3d& surface, std::int32_t& sphere) const;
+};
+
+/// First-order filter of the obstacle-side collision point of one arm (eq. 13).
+class CollisionFilter {
+ public:
+  explicit CollisionFilter(double k_fo) : k_fo_(k_fo) {}
+  /// p*_co(t) = k_fo p*_co(t-1) + (1 - k_fo) p_co(t); the first point after a gap passes as is.
+  Eigen::Vector3d filter(const Eigen::Vector3d& p_co);
+  void reset() { has_ = false; }
+
+ private:
+  double k_fo_;
+  bool has_ = false;
+  Eigen::Vector3d p_ = Eigen::Vector3d::Zero();
+};
+
+/// The raw pair (argmin over the arm's obstacle points of the surface distance), then the filter.
+void collisionPair(const RoiPoints& points, const PointLabels& labels, int arm, const RobotSurface& surface,
+                   CollisionFilter& filter, ArmCollision& out);
+
+}  // namespace baxter_guard

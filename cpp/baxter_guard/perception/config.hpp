@@ -1,0 +1,40 @@
+#pragma once
+// Plain configuration of the per-frame pipeline; the Python layer fills it from GuardConfig.
+
+namespace baxter_guard {
+
+/// Depth camera model of eq. 1 and the valid depth range.
+struct Intrinsics {
+  int width = 640;
+  int height = 480;
+  double fx = 525.0, fy = 525.0, cx = 319.5, cy = 239.5;
+  double depth_unit_m = 0.001;
+  double min_depth_m = 0.5, max_depth_m = 4.0;
+};
+
+/// Which self-identification runs: the paper's, or the fixed-radius neighbourhood of its ref. [15].
+enum class Method { Proposed = 0, Previous = 1 };
+
+/// Parameters of every stage (DESIGN §3); the defaults are the paper's.
+struct PipelineConfig {
+  Method method = Method::Proposed;
+  double roi_radius_m = 0.4;         // r_ROI (eq. 7)
+  int superpixels = 30;              // k_s (eq. 8)
+  int kmeans_max_iterations = 10;
+  double kmeans_tolerance_m = 1e-4;
+  double robot_threshold_m = 0.05;   // d_TH (eq. 9)
+  double sphere_filter = 0.9;        // k_fr (eq. 10)
+  int sphere_min_points = 20;        // T_k
+  double sphere_initial_radius_m = 0.0;
+  double object_radius_m = 0.3;      // d_pd (eq. 11)
+  double obstacle_radius_m = 0.3;    // d_obs (eq. 12)
+  double collision_filter = 0.7;     // k_fo (eq. 13)
+  double previous_radius_m = 0.15;   // ref. [15]: ROI points this near the skeleton are robot
+};
+
+/// Throws std::invalid_argument naming the first out-of-range value.
+void validate(const PipelineConfig& config);
+/// Throws std::invalid_argument naming the first out-of-range value.
+void validate(const Intrinsics& intrinsics);
+
+}  // namespace baxter_guard

@@ -1,0 +1,116 @@
+#include "baxter_guard/perception/pipeline.hpp"
+
+#include <chrono>
+#include <stdexcept>
+
+namespace baxter_guard {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+double elapsedMs(Clock::time_point& since) {
+  const Clock::time_point now = Clock::now();
+  const double ms = std::chrono::duration<double, std::milli>(now - since).count();
+  since = now;
+  return ms;
+}
+
+}  // namespace
+
+Pipeline::Pipeline(const RobotModel& robot, const SkeletonModel& skeleton, const PipelineConfig& config,
+                   const Intrinsics& intrinsics, const Eigen::Isometry3d& T_camera_base)
+    : robot_(robot),
+      skeleton_model_(skeleton),
+      config_(config),
+      intrinsics_(intrinsics),
+      T_camera_base_(T_camera_base),
+      kmeans_((validate(config), config.superpixels), config.kmeans_max_iterations, config.kmeans_tolerance_m),
+      spheres_(config.sphere_filter, config.sphere_min_points, config.sphere_initial_radius_m),
+      filters_{CollisionFilter(config.collision_filter), CollisionFilter(config.collision_filter)} {
+  validate(intrinsics);
+}
+
+void Pipeline::reset() {
+  kmeans_.reset();
+  spheres_.reset();
+  for (CollisionFilter& f : filters_) f.reset();
+}
+
+void Pipeline::process(const std::uint16_t* depth, const Eigen::VectorXd& q, double /*t*/, FrameResult& out) {
+  const bool proposed = config_.method == Method::Proposed;
+  out.timings_ms.clear();
+  const Clock::time_point start = Clock::now();
+  Clock::time_point lap = start;
+
+  // Stage 1 (eq. 2, 3, 5): forward kinematics and the skeleton in the camera frame.
+  robot_.forwardKinematics(q, T_base_frame_);
+  skeleton_model_.compute(T_base_frame_, T_camera_base_, skeleton_);
+  links_.build(skeleton_);
+  roi_filter_.setSkeleton(skeleton_, config_.roi_radius_m);
+  out.timings_ms.emplace_back("skeleton", elapsedMs(lap));
+
+  // Stages 2-3 (eq. 1, 6, 7): the cloud and its region of interest.
+  depthToCloud(depth, intrinsics_, cloud_);
+  roi_filter_.filter(cloud_, roi_);
+  out.timings_ms.emplace_back("roi", elapsedMs(lap));
+
+  const int sphere_count = static_cast<int>(skeleton_.points_camera.cols());
+  if (proposed) {
+    // Stage 4 (eq. 8): continuous k-means superpixels.
+    kmeans_.cluster(roi_, cluster_);
+    out.timings_ms.emplace_back("superpixels", elapsedMs(lap));
+    // Stages 5-6 (eq. 9, 10) and 7-8 (eq. 11, 12).
+    classifySuperpixels(roi_, cluster_, kmeans_, roi_filter_.segments(), links_, skeleton_.end_effectors_camera,
+                        config_.robot_threshold_m, config_.object_radius_m, config_.obstacle_radius_m,
+                        out.superpixel_labels, out.superpixel_obstacle_arms, point_labels_);
+    spheres_.update(roi_, point_labels_.robot, sphere_count);
+    out.timings_ms.emplace_back("self_identification", elapsedMs(lap));
+    out.superpixel_means = kmeans_.means();
+    out.superpixel_sizes = kmeans_.sizes();
+    out.sphere_radii = spheres_.radii();
+    out.sphere_counts = spheres_.counts();
+  } else {
+    out.timings_ms.emplace_back("superpixels", elapsedMs(lap));
+    classifyPrevious(roi_, roi_filter_.segments(), links_, config_.previous_radius_m, config_.roi_radius_m, point_labels_);
+    out.timings_ms.emplace_back("self_identification", elapsedMs(lap));
+    out.superpixel_means.clear();
+    out.superpixel_sizes.clear();
+    out.superpixel_labels.clear();
+    out.superpixel_obstacle_arms.clear();
+    out.sphere_radii.assign(static_cast<std::size_t>(sphere_count), 0.0);
+    out.sphere_counts.assign(static_cast<std::size_t>(sphere_count), 0);
+  }
+
+  // Pixel labels (DESIGN §4).
+  out.width = intrinsics_.width;
+  out.height = intrinsics_.height;
+  out.labels.assign(static_cast<std::size_t>(out.width) * out.height, kNone);
+  out.robot_points = 0;
+  for (std::size_t i = 0; i < roi_.size(); ++i) {
+    out.labels[roi_.pixel[i]] = point_labels_.label[i];
+    out.robot_points += point_labels_.robot[i];
+  }
+  out.valid_points = static_cast<std::int64_t>(cloud_.points.size());
+  out.roi_points = static_cast<std::int64_t>(roi_.size());
+  out.sphere_centres = skeleton_.points_camera;
+  out.timings_ms.emplace_back("obstacles", elapsedMs(lap));
+
+  // Stage 9 (§3.5, eq. 13): the collision pair of each arm against the robot model.
+  for (int arm = 0; arm < 2; ++arm) {
+    RobotSurface surface;
+    if (proposed) {
+      surface.centres = &skeleton_.points_camera;
+      surface.radii = &spheres_.radii();
+      surface.spheres = &links_.spheres[arm];
+    } else {
+      surface.segments = &roi_filter_.segments();
+      surface.segment_ids = &links_.segments[arm];
+      surface.neighbourhood_radius = config_.previous_radius_m;
+    }
+    collisionPair(roi_, point_labels_, arm, surface, filters_[arm], out.arms[arm]);
+  }
+  out.timings_ms.emplace_back("collision", elapsedMs(lap));
+  out.timings_ms.emplace_back("total", std::chrono::duration<double, std::milli>(Clock::now() - start).count());
+}
+
+}  // namespace baxter_guard

@@ -1,0 +1,122 @@
+// Bindings of the perception area: configuration structs, Pipeline and FrameResult.
+
+#include "baxter_guard/perception/pipeline.hpp"
+#include "bindings/numpy_checks.hpp"
+
+#include <pybind11/eigen.h>
+#include <pybind11/stl.h>
+
+#include <cmath>
+#include <memory>
+
+namespace baxter_guard::bindings {
+namespace {
+
+/// A numpy view of a C++ vector owned by `owner` (kept alive by the array).
+template <typename T>
+py::array_t<T> view(const std::vector<T>& v, const py::object& owner, std::vector<py::ssize_t> shape = {}) {
+  if (shape.empty()) shape = {static_cast<py::ssize_t>(v.size())};
+  return py::array_t<T>(shape, v.data(), owner);
+}
+
+py::object optionalVector(bool valid, const Eigen::Vector3d& v) {
+  return valid ? py::cast(Eigen::Vector3d(v)) : py::none();
+}
+
+}  // namespace
+
+void bindPerception(py::module_& m) {
+  py::enum_<Method>(m, "Method").value("PROPOSED", Method::Proposed).value("PREVIOUS", Method::Previous);
+
+  py::class_<Intrinsics>(m, "Intrinsics", "Depth camera of eq. 1 and its valid depth range.")
+      .def(py::init<>())
+      .def_readwrite("width", &Intrinsics::width)
+      .def_readwrite("height", &Intrinsics::height)
+      .def_readwrite("fx", &Intrinsics::fx)
+      .def_readwrite("fy", &Intrinsics::fy)
+      .def_readwrite("cx", &Intrinsics::cx)
+      .def_readwrite("cy", &Intrinsics::cy)
+      .def_readwrite("depth_unit_m", &Intrinsics::depth_unit_m)
+      .def_readwrite("min_depth_m", &Intrinsics::min_depth_m)
+      .def_readwrite("max_depth_m", &Intrinsics::max_depth_m);
+
+  py::class_<PipelineConfig>(m, "PipelineConfig", "Parameters of every stage (DESIGN §3).")
+      .def(py::init<>())
+      .def_readwrite("method", &PipelineConfig::method)
+      .def_readwrite("roi_radius_m", &PipelineConfig::roi_radius_m)
+      .def_readwrite("superpixels", &PipelineConfig::superpixels)
+      .def_readwrite("kmeans_max_iterations", &PipelineConfig::kmeans_max_iterations)
+      .def_readwrite("kmeans_tolerance_m", &PipelineConfig::kmeans_tolerance_m)
+      .def_readwrite("robot_threshold_m", &PipelineConfig::robot_threshold_m)
+      .def_readwrite("sphere_filter", &PipelineConfig::sphere_filter)
+      .def_readwrite("sphere_min_points", &PipelineConfig::sphere_min_points)
+      .def_readwrite("sphere_initial_radius_m", &PipelineConfig::sphere_initial_radius_m)
+      .def_readwrite("object_radius_m", &PipelineConfig::object_radius_m)
+      .def_readwrite("obstacle_radius_m", &PipelineConfig::obstacle_radius_m)
+      .def_readwrite("collision_filter", &PipelineConfig::collision_filter)
+      .def_readwrite("previous_radius_m", &PipelineConfig::previous_radius_m);
+
+  py::class_<ArmCollision>(m, "ArmCollision")
+      .def_readonly("valid", &ArmCollision::valid)
+      .def_readonly("distance", &ArmCollision::distance)
+      .def_readonly("distance_raw", &ArmCollision::distance_raw)
+      .def_property_readonly("p_robot", [](const ArmCollision& a) { return optionalVector(a.valid, a.p_robot); })
+      .def_property_readonly("p_obstacle", [](const ArmCollision& a) { return optionalVector(a.valid, a.p_obstacle); })
+      .def_property_readonly("p_robot_raw", [](const ArmCollision& a) { return optionalVector(a.valid, a.p_robot_raw); })
+      .def_property_readonly("p_obstacle_raw", [](const ArmCollision& a) { return optionalVector(a.valid, a.p_obstacle_raw); })
+      .def_readonly("sphere", &ArmCollision::sphere)
+      .def_readonly("obstacle_points", &ArmCollision::obstacle_points);
+
+  py::class_<FrameResult, std::shared_ptr<FrameResult>>(m, "FrameResult", "One frame's output; arrays are views of it.")
+      .def_property_readonly("labels", [](py::object self) {
+        const auto& r = self.cast<const FrameResult&>();
+        return view(r.labels, self, {r.height, r.width});
+      })
+      .def_property_readonly("superpixel_means", [](py::object self) {
+        const auto& r = self.cast<const FrameResult&>();
+        return view(r.superpixel_means, self, {static_cast<py::ssize_t>(r.superpixel_means.size() / 3), 3});
+      })
+      .def_property_readonly("superpixel_labels", [](py::object self) { return view(self.cast<const FrameResult&>().superpixel_labels, self); })
+      .def_property_readonly("superpixel_sizes", [](py::object self) { return view(self.cast<const FrameResult&>().superpixel_sizes, self); })
+      .def_property_readonly("superpixel_obstacle_arms", [](py::object self) { return view(self.cast<const FrameResult&>().superpixel_obstacle_arms, self); })
+      .def_property_readonly("sphere_centres", [](const FrameResult& r) { return Eigen::MatrixX3d(r.sphere_centres.transpose()); })
+      .def_property_readonly("sphere_radii", [](py::object self) { return view(self.cast<const FrameResult&>().sphere_radii, self); })
+      .def_property_readonly("sphere_counts", [](py::object self) { return view(self.cast<const FrameResult&>().sphere_counts, self); })
+      .def_property_readonly("arms", [](const FrameResult& r) { return std::vector<ArmCollision>(r.arms.begin(), r.arms.end()); })
+      .def_readonly("valid_points", &FrameResult::valid_points)
+      .def_readonly("roi_points", &FrameResult::roi_points)
+      .def_readonly("robot_points", &FrameResult::robot_points)
+      .def_readonly("timings_ms", &FrameResult::timings_ms);
+
+  py::class_<Pipeline>(m, "Pipeline", "The paper's per-frame pipeline (§3) in one call.")
+      .def(py::init([](const RobotModel& robot, const SkeletonModel& skeleton, const PipelineConfig& config,
+                       const Intrinsics& intrinsics, const Eigen::Matrix4d& T_camera_base) {
+             Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
+             T.linear() = T_camera_base.topLeftCorner<3, 3>();
+             T.translation() = T_camera_base.topRightCorner<3, 1>();
+             return std::make_unique<Pipeline>(robot, skeleton, config, intrinsics, T);
+           }),
+           py::arg("robot"), py::arg("skeleton"), py::arg("config"), py::arg("intrinsics"), py::arg("T_camera_base"),
+           py::keep_alive<1, 2>(), py::keep_alive<1, 3>())
+      .def(
+          "process",
+          [](Pipeline& pipeline, const py::handle& depth, const py::handle& q, double t) {
+            const Intrinsics& in = pipeline.intrinsics();
+            const auto depth_array = requireArray<std::uint16_t>(depth, "depth", {in.height, in.width});
+            const int n_joints = static_cast<int>(pipeline.robot().jointNames().size());
+            const auto q_array = requireArray<double>(q, "joint positions", {n_joints});
+            Eigen::VectorXd joints = Eigen::Map<const Eigen::VectorXd>(q_array.data(), n_joints);
+            if (!joints.allFinite()) throw py::value_error("joint positions: contain NaN or inf");
+            if (!std::isfinite(t)) throw py::value_error("t: must be finite, got " + std::to_string(t));
+            auto result = std::make_shared<FrameResult>();
+            {
+              py::gil_scoped_release release;  // the whole frame runs without the GIL
+              pipeline.process(depth_array.data(), joints, t, *result);
+            }
+            return result;
+          },
+          py::arg("depth"), py::arg("q"), py::arg("t"))
+      .def("reset", &Pipeline::reset);
+}
+
+}  // namespace baxter_guard::bindings

@@ -1,0 +1,111 @@
+"""The Python API: `Guard(config, robot, camera, T_camera_base).step(depth, joints, t)`.
+A thin typed façade over the C++ pipeline; the frame runs in one call with the GIL released."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from . import _core
+from .config import CameraConfig, GuardConfig
+from .result import ARMS, ArmResult, FrameResult
+from .robot import Robot, load_robot
+
+
+def core_intrinsics(camera: CameraConfig) -> _core.Intrinsics:
+    """The C++ intrinsics struct of a CameraConfig (eq. 1)."""
+    intrinsics = _core.Intrinsics()
+    for name in ("width", "height", "fx", "fy", "cx", "cy", "depth_unit_m", "min_depth_m", "max_depth_m"):
+        setattr(intrinsics, name, getattr(camera, name))
+    return intrinsics
+
+
+def core_config(config: GuardConfig) -> _core.PipelineConfig:
+    """The C++ pipeline parameters of a GuardConfig (DESIGN §3)."""
+    c = _core.PipelineConfig()
+    c.method = _core.Method.PROPOSED if config.method.name == "proposed" else _core.Method.PREVIOUS
+    c.roi_radius_m = config.roi.radius_m
+    c.superpixels = config.superpixels.count
+    c.kmeans_max_iterations = config.superpixels.max_iterations
+    c.kmeans_tolerance_m = config.superpixels.tolerance_m
+    c.robot_threshold_m = config.self_identification.robot_threshold_m
+    c.sphere_filter = config.sphere_model.filter_factor
+    c.sphere_min_points = config.sphere_model.min_points
+    c.sphere_initial_radius_m = config.sphere_model.initial_radius_m
+    c.object_radius_m = config.obstacles.object_radius_m
+    c.obstacle_radius_m = config.obstacles.obstacle_radius_m
+    c.collision_filter = config.collision.filter_factor
+    c.previous_radius_m = config.method.previous_radius_m
+    return c
+
+
+def _arm(core_arm) -> ArmResult:
+    if not core_arm.valid:
+        return ArmResult(obstacle_points=core_arm.obstacle_points)
+    return ArmResult(
+        distance=core_arm.distance,
+        distance_raw=core_arm.distance_raw,
+        p_robot_camera=core_arm.p_robot,
+        p_obstacle_camera=core_arm.p_obstacle,
+        p_robot_raw_camera=core_arm.p_robot_raw,
+        p_obstacle_raw_camera=core_arm.p_obstacle_raw,
+        sphere=core_arm.sphere if core_arm.sphere >= 0 else None,
+        obstacle_points=core_arm.obstacle_points,
+    )
+
+
+class Guard:
+    """Self-identification and collision prediction for one depth camera watching the robot."""
+
+    def __init__(
+        self,
+        config: GuardConfig | None = None,
+        robot: Robot | None = None,
+        camera: CameraConfig | None = None,
+        T_camera_base: np.ndarray | None = None,
+    ):
+        self.config = config or GuardConfig()
+        self.robot = robot or load_robot(self.config.robot, self.config.skeleton.spacing_m)
+        self.camera = camera or self.config.camera
+        if T_camera_base is None:
+            raise ValueError("T_camera_base is required: calibrate the camera (baxter-guard calibrate) and pass it")
+        self.T_camera_base = np.array(T_camera_base, dtype=np.float64)
+        if self.T_camera_base.shape != (4, 4):
+            raise ValueError(f"T_camera_base must be 4x4, got shape {self.T_camera_base.shape}")
+        self._pipeline = _core.Pipeline(
+            self.robot.kinematics.core, self.robot.skeleton.core, core_config(self.config),
+            core_intrinsics(self.camera), self.T_camera_base,
+        )
+        self._index = 0
+
+    @property
+    def joint_names(self) -> list[str]:
+        """The order of the joint vector `step` takes."""
+        return self.robot.joint_names
+
+    def reset(self) -> None:
+        """Forget the k-means means, sphere radii and collision filters."""
+        self._pipeline.reset()
+
+    def step(self, depth: np.ndarray, joints: np.ndarray, t: float) -> FrameResult:
+        """One frame: depth (H, W) uint16 millimetres (0 = no reading), joints (n,) float64 in
+        `joint_names` order, t seconds. Raises ValueError naming a bad input."""
+        r = self._pipeline.process(depth, joints, float(t))
+        index = self._index
+        self._index += 1
+        return FrameResult(
+            index=index,
+            t=float(t),
+            labels=r.labels,
+            superpixel_means_camera=r.superpixel_means,
+            superpixel_labels=r.superpixel_labels,
+            superpixel_sizes=r.superpixel_sizes,
+            superpixel_obstacle_arms=r.superpixel_obstacle_arms,
+            sphere_centres_camera=r.sphere_centres,
+            sphere_radii=r.sphere_radii,
+            sphere_counts=r.sphere_counts,
+            arms={name: _arm(a) for name, a in zip(ARMS, r.arms)},
+            valid_points=r.valid_points,
+            roi_points=r.roi_points,
+            robot_points=r.robot_points,
+            timings_ms=dict(r.timings_ms),
+        )
