@@ -1,0 +1,50 @@
+#include "baxter_guard/perception/collision.hpp"
+#include "baxter_guard/perception/sphere_model.hpp"
+
+#include <gtest/gtest.h>
+
+using namespace baxter_guard;
+
+TEST(SphereModel, Equation10AndMinimumPoints) {
+  RoiPoints p;
+  // 25 points at 0.1 m from sphere 0, 5 points at 0.2 m from sphere 1 (below T_k = 20).
+  for (int i = 0; i < 30; ++i) {
+    p.x.push_back(0), p.y.push_back(0), p.z.push_back(0);
+    p.nearest_point.push_back(i < 25 ? 0 : 1);
+    p.nearest_point_distance.push_back(i < 25 ? (i == 3 ? 0.1f : 0.05f) : 0.2f);
+  }
+  const std::vector<std::uint8_t> robot(30, 1);
+  SphereModel model(0.9, 20, 0.0);
+  model.update(p, robot, 2);
+  EXPECT_NEAR(model.radii()[0], 0.1 * 0.1, 1e-7);  // (1 - k_fr) r_k
+  EXPECT_EQ(model.radii()[1], 0.0);                 // 5 < T_k points: no update
+  model.update(p, robot, 2);
+  EXPECT_NEAR(model.radii()[0], 0.9 * 0.01 + 0.1 * 0.1, 1e-7);
+  EXPECT_EQ(model.counts()[0], 25);
+  EXPECT_EQ(model.counts()[1], 5);
+  model.update(p, robot, 3);  // the number of spheres changed: radii restart
+  EXPECT_NEAR(model.radii()[0], 0.01, 1e-7);
+}
+
+TEST(CollisionFilter, Equation13AndReset) {
+  CollisionFilter filter(0.7);
+  EXPECT_TRUE(filter.filter({1, 0, 0}).isApprox(Eigen::Vector3d(1, 0, 0)));
+  EXPECT_TRUE(filter.filter({2, 0, 0}).isApprox(Eigen::Vector3d(1.3, 0, 0)));
+  EXPECT_TRUE(filter.filter({2, 0, 0}).isApprox(Eigen::Vector3d(0.7 * 1.3 + 0.6, 0, 0)));
+  filter.reset();
+  EXPECT_TRUE(filter.filter({5, 0, 0}).isApprox(Eigen::Vector3d(5, 0, 0)));
+}
+
+TEST(RobotSurface, SphereSurfaceDistanceAndPoint) {
+  Eigen::Matrix3Xd centres(3, 2);
+  centres << 0, 1, 0, 0, 2, 2;
+  const std::vector<double> radii = {0.1, 0.3};
+  const std::vector<std::int32_t> spheres = {0, 1};
+  RobotSurface surface;
+  surface.centres = &centres, surface.radii = &radii, surface.spheres = &spheres;
+  Eigen::Vector3d on;
+  std::int32_t k = -1;
+  EXPECT_NEAR(surface.distance({1, 0.5, 2}, on, k), 0.2, 1e-12);  // 0.5 - 0.3 from sphere 1
+  EXPECT_EQ(k, 1);
+  EXPECT_TRUE(on.isApprox(Eigen::Vector3d(1, 0.3, 2)));
+}
