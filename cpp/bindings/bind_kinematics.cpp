@@ -21,21 +21,6 @@ Eigen::VectorXd jointVector(const RobotModel& robot, const py::handle& q) {
   return out;
 }
 
-Eigen::Isometry3d rigidTransform(const py::handle& obj, const std::string& what) {
-  const auto a = requireArray<double>(obj, what, {4, 4});
-  const Eigen::Matrix4d m = Eigen::Map<const Eigen::Matrix<double, 4, 4, Eigen::RowMajor>>(a.data());
-  if (!m.allFinite()) throw py::value_error(what + ": contains NaN or inf");
-  const Eigen::Matrix3d R = m.topLeftCorner<3, 3>();
-  const double orthogonality = (R.transpose() * R - Eigen::Matrix3d::Identity()).norm();
-  if (orthogonality > 1e-6 || R.determinant() < 0 || (m.row(3) - Eigen::RowVector4d(0, 0, 0, 1)).norm() > 1e-12)
-    throw py::value_error(what + ": not a rigid transform (rotation not orthonormal, |RᵀR - I| = " +
-                          std::to_string(orthogonality) + ", or last row not [0 0 0 1])");
-  Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
-  T.linear() = R;
-  T.translation() = m.topRightCorner<3, 1>();
-  return T;
-}
-
 py::array_t<double> posesToNumpy(const std::vector<Eigen::Isometry3d>& poses) {
   py::array_t<double> out({static_cast<py::ssize_t>(poses.size()), py::ssize_t{4}, py::ssize_t{4}});
   auto view = out.mutable_unchecked<3>();

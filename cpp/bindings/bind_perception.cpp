@@ -90,11 +90,9 @@ void bindPerception(py::module_& m) {
 
   py::class_<Pipeline>(m, "Pipeline", "The paper's per-frame pipeline (§3) in one call.")
       .def(py::init([](const RobotModel& robot, const SkeletonModel& skeleton, const PipelineConfig& config,
-                       const Intrinsics& intrinsics, const Eigen::Matrix4d& T_camera_base) {
-             Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
-             T.linear() = T_camera_base.topLeftCorner<3, 3>();
-             T.translation() = T_camera_base.topRightCorner<3, 1>();
-             return std::make_unique<Pipeline>(robot, skeleton, config, intrinsics, T);
+                       const Intrinsics& intrinsics, const py::handle& T_camera_base) {
+             return std::make_unique<Pipeline>(robot, skeleton, config, intrinsics,
+                                               rigidTransform(T_camera_base, "T_camera_base"));
            }),
            py::arg("robot"), py::arg("skeleton"), py::arg("config"), py::arg("intrinsics"), py::arg("T_camera_base"),
            py::keep_alive<1, 2>(), py::keep_alive<1, 3>())

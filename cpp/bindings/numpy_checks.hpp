@@ -1,9 +1,11 @@
 #pragma once
 // Shape, dtype and contiguity checks at the Python boundary: ValueError naming what was received.
 
+#include <Eigen/Geometry>
 #include <pybind11/numpy.h>
 #include <pybind11/pybind11.h>
 
+#include <cmath>
 #include <string>
 #include <vector>
 
@@ -38,6 +40,22 @@ py::array_t<T> requireArray(const py::handle& obj, const std::string& what, cons
     throw py::value_error(what + ": expected a C-contiguous array, got a strided " + describe(a) +
                           " (use numpy.ascontiguousarray)");
   return py::reinterpret_borrow<py::array_t<T>>(a);
+}
+
+/// A 4x4 float64 array that is a rigid transform; ValueError naming `what` otherwise.
+inline Eigen::Isometry3d rigidTransform(const py::handle& obj, const std::string& what) {
+  const auto a = requireArray<double>(obj, what, {4, 4});
+  const Eigen::Matrix4d m = Eigen::Map<const Eigen::Matrix<double, 4, 4, Eigen::RowMajor>>(a.data());
+  if (!m.allFinite()) throw py::value_error(what + ": contains NaN or inf");
+  const Eigen::Matrix3d R = m.topLeftCorner<3, 3>();
+  const double orthogonality = (R.transpose() * R - Eigen::Matrix3d::Identity()).norm();
+  if (orthogonality > 1e-6 || R.determinant() < 0 || (m.row(3) - Eigen::RowVector4d(0, 0, 0, 1)).norm() > 1e-12)
+    throw py::value_error(what + ": not a rigid transform (rotation not orthonormal, |RᵀR - I| = " +
+                          std::to_string(orthogonality) + ", or last row not [0 0 0 1])");
+  Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
+  T.linear() = R;
+  T.translation() = m.topRightCorner<3, 1>();
+  return T;
 }
 
 }  // namespace baxter_guard::bindings
