@@ -127,7 +127,8 @@ class Robot:
     def neutral(self) -> np.ndarray:
         """Joint vector at the middle of each limited joint's range (0 for unlimited joints)."""
         lo, hi = self.kinematics.joint_lower, self.kinematics.joint_upper
-        return np.where(np.isfinite(lo) & np.isfinite(hi), 0.5 * (lo + hi), 0.0)
+        limited = np.isfinite(lo) & np.isfinite(hi)
+        return np.where(limited, 0.5 * (np.where(limited, lo, 0.0) + np.where(limited, hi, 0.0)), 0.0)
 
 
 def load_robot(config: RobotConfig, spacing_m: float = 0.05) -> Robot:

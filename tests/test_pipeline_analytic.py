@@ -1,0 +1,105 @@
+"""The C++ pipeline on analytic scenes (no renderer needed): ROI counts, robot/obstacle
+separation, sphere radii, collision distance, the object to operate, and the previous method's
+failure of Fig. 14-15."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from baxter_guard.analytic import KIND_OBSTACLE, KIND_OBJECT, KIND_ROBOT, true_arm_distance, visible_points
+from baxter_guard.config import GuardConfig, config_from_dict
+from baxter_guard.guard import Guard
+from baxter_guard.result import LABEL_OBJECT, LABEL_OBSTACLE, LABEL_ROBOT
+
+from scenes import CAPSULE_RADIUS, T_CAMERA_BASE, joints, rendered
+
+
+def run(robot, config: GuardConfig, depth: np.ndarray, frames: int):
+    guard = Guard(config, robot, T_camera_base=T_CAMERA_BASE)
+    q = joints(robot)
+    for i in range(frames):
+        result = guard.step(depth, q, i / 30)
+    return result
+
+
+@pytest.fixture(scope="module")
+def fine_config() -> GuardConfig:
+    return config_from_dict({"skeleton": {"spacing_m": 0.02}})
+
+
+@pytest.fixture(scope="module")
+def fine_robot(fine_config):
+    from baxter_guard.robot import load_robot
+    from conftest import URDF_DIR
+    from baxter_guard.config import RobotConfig
+
+    return load_robot(RobotConfig(name="test_dual_arm", urdf=URDF_DIR / "test_dual_arm.urdf"), fine_config.skeleton.spacing_m)
+
+
+def test_roi_point_count_matches_an_independent_count(test_robot):
+    config = GuardConfig()
+    scene, skeleton, image = rendered(test_robot, config.camera)
+    result = run(test_robot, config, image.depth, 1)
+    # Every valid pixel's point (from the depth actually given, eq. 1) against every segment.
+    v, u = np.nonzero(image.depth > 0)
+    z = image.depth[v, u] * 1e-3
+    p = np.column_stack([(u - 319.5) * z / 525, (v - 239.5) * z / 525, z])
+    a, b = skeleton.segment_start_camera, skeleton.segment_end_camera
+    t = np.clip(np.einsum("nsj,sj->ns", p[:, None] - a, b - a) / np.einsum("sj,sj->s", b - a, b - a), 0, 1)
+    d = np.linalg.norm(p[:, None] - (a + t[..., None] * (b - a)), axis=2).min(axis=1)
+    assert result.valid_points == len(p)
+    assert abs(result.roi_points - int((d < 0.4).sum())) <= 3  # float32 vs float64 at the boundary
+    assert result.roi_points > 5000
+
+
+def test_robot_and_obstacle_are_separated_and_the_distance_is_right(fine_robot, fine_config):
+    scene, skeleton, image = rendered(fine_robot, fine_config.camera, gap_m=0.10)
+    result = run(fine_robot, fine_config, image.depth, 60)
+    robot_px = image.kind == KIND_ROBOT
+    obstacle_px = image.kind == KIND_OBSTACLE
+    labels = result.labels
+    assert (labels[robot_px & (image.depth > 0)] == LABEL_ROBOT).mean() > 0.97
+    assert (labels[obstacle_px] == LABEL_OBSTACLE).mean() > 0.95
+    # Collision distance: the visible obstacle points against the true capsule surface.
+    truth, _, _ = true_arm_distance(scene, 1, visible_points(image, fine_config.camera, KIND_OBSTACLE))
+    left = result.arms["left"]
+    assert left.distance is not None and left.distance_raw is not None
+    assert abs(left.distance_raw - truth) < 0.01
+    assert abs(left.distance - truth) < 0.01
+    assert result.arms["right"].distance is None  # 0.4 m away from the right arm's links
+    # The obstacle point reported is one of the obstacle's visible points, the robot point on its surface.
+    assert np.linalg.norm(left.p_obstacle_raw_camera - scene.obstacles[0].centre) < 0.05 + 1e-3
+
+
+def test_sphere_radii_converge_to_the_cylinder_radius(fine_robot, fine_config):
+    _, skeleton, image = rendered(fine_robot, fine_config.camera, with_object=False, with_obstacle=False)
+    result = run(fine_robot, fine_config, image.depth, 80)
+    movable = skeleton.point_movable & (result.sphere_counts >= fine_config.sphere_model.min_points)
+    assert movable.sum() > 20
+    radii = result.sphere_radii[movable]
+    # r_k is the farthest assigned surface point: sqrt(r^2 + (spacing/2)^2) for a cylinder, r + 5 mm at most.
+    assert np.median(np.abs(radii - CAPSULE_RADIUS)) < 0.005
+    assert (np.abs(radii - CAPSULE_RADIUS) < 0.005).mean() > 0.8
+
+
+def test_object_near_the_end_effector_is_not_an_obstacle(test_robot):
+    config = GuardConfig()
+    _, _, image = rendered(test_robot, config.camera, with_obstacle=False)
+    result = run(test_robot, config, image.depth, 5)
+    object_px = image.kind == KIND_OBJECT
+    assert object_px.sum() > 100
+    assert (result.labels[object_px] == LABEL_OBJECT).mean() > 0.9
+    assert result.arms["left"].distance is None
+
+
+def test_previous_method_takes_a_near_obstacle_for_the_robot(test_robot):
+    """Fig. 14-15: an obstacle inside the fixed neighbourhood is labelled robot; the proposed
+    method on the same frame keeps it an obstacle."""
+    previous = config_from_dict({"method": {"name": "previous", "previous_radius_m": 0.2}})
+    _, _, image = rendered(test_robot, previous.camera, gap_m=0.06, with_object=False)
+    obstacle_px = image.kind == KIND_OBSTACLE
+    r_prev = run(test_robot, previous, image.depth, 3)
+    assert (r_prev.labels[obstacle_px] == LABEL_ROBOT).mean() > 0.5
+    r_prop = run(test_robot, GuardConfig(), image.depth, 3)
+    assert (r_prop.labels[obstacle_px] == LABEL_OBSTACLE).mean() > 0.9
