@@ -52,3 +52,16 @@ def test_demo_writes_its_outputs(tmp_path):
     assert np.asarray(summary["T_camera_base"]).shape == (4, 4)
     assert (tmp_path / "out" / "skeleton.png").stat().st_size > 1000
     assert config_from_dict(tomllib.loads((tmp_path / "out" / "config.toml").read_text())) == GuardConfig()
+
+
+def test_bench_writes_the_documented_json(tmp_path):
+    result = run("bench", "--frames", "5", "--reference-frames", "1", "--json", str(tmp_path / "bench.json"))
+    assert result.returncode == 0, result.stderr
+    bench = json.loads((tmp_path / "bench.json").read_text())
+    assert bench["frames"] == 5 and bench["valid_points"] == 640 * 480  # the wall fills the image
+    for method in ("core", "reference_numpy"):
+        m = bench["methods"][method]
+        assert 0 < m["median_ms"] <= m["p99_ms"]
+        assert set(m["stages"]) == {"skeleton", "roi", "superpixels", "self_identification", "obstacles", "collision"}
+        # The stages account for the total (the rest is glue between them).
+        assert sum(m["stages"].values()) <= m["median_ms"] * 1.5

@@ -1,0 +1,93 @@
+"""`baxter-guard bench`: per-stage timings of the C++ core against the numpy reference on the same
+frames (DESIGN §5: median and p99 from each implementation's own clock, never a timed unit test).
+
+The scene is analytic, so it needs no renderer: Baxter's skeleton as capsules at the ready pose,
+seen by the default eye-to-hand Kinect, a hand-sized sphere moving towards the left forearm, and
+a wall behind the robot."""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from dataclasses import dataclass
+
+import numpy as np
+
+from .analytic import AnalyticScene, Plane, Sphere, render, robot_capsules
+from .camera import default_T_camera_base
+from .config import GuardConfig
+from .guard import Guard
+from .poses import baxter_ready
+from .robot import Robot
+
+
+@dataclass
+class BenchFrames:
+    depths: list[np.ndarray]
+    q: np.ndarray
+    T_camera_base: np.ndarray
+
+
+def bench_frames(robot: Robot, config: GuardConfig, distinct: int = 10) -> BenchFrames:
+    """`distinct` depth frames of the hand approaching the left forearm from 0.35 m to 0.05 m."""
+    T = default_T_camera_base()
+    q = baxter_ready(robot.joint_names)
+    skeleton = robot.skeleton.compute(q, T)
+    capsules = robot_capsules(skeleton, 0.06)
+    forearm = skeleton.segment_names.index("left_arm: left_upper_forearm -> left_lower_forearm")
+    a, b = skeleton.segment_start_camera[forearm], skeleton.segment_end_camera[forearm]
+    middle = 0.5 * (a + b)
+    towards_camera = -middle / np.linalg.norm(middle)
+    wall = Plane(T[:3, :3] @ np.array([-0.8, 0, 0]) + T[:3, 3], T[:3, :3] @ np.array([1.0, 0, 0]))
+    depths = []
+    for gap in np.linspace(0.35, 0.05, distinct):
+        hand = Sphere(middle + towards_camera * (0.06 + 0.05 + gap), 0.05)
+        depths.append(render(AnalyticScene(capsules, [hand], [], wall), config.camera).depth)
+    return BenchFrames(depths, q, T)
+
+
+def summarise(per_frame: list[dict[str, float]]) -> dict:
+    """Median and p99 of the total and the median of each stage, in milliseconds."""
+    totals = np.array([f["total"] for f in per_frame])
+    stages = {name: float(np.median([f[name] for f in per_frame])) for name in per_frame[0] if name != "total"}
+    return {
+        "frames": len(per_frame),
+        "median_ms": float(np.median(totals)),
+        "p99_ms": float(np.percentile(totals, 99)),
+        "fps": float(1000.0 / np.median(totals)),
+        "stages": stages,
+    }
+
+
+def run_method(step: Callable[[np.ndarray, float], dict[str, float]], frames: BenchFrames, n: int,
+               progress: Callable[[], None] | None = None) -> dict:
+    """Run `step(depth, t) -> timings_ms` for n frames cycling through the scene, then summarise."""
+    timings = []
+    for i in range(n):
+        timings.append(step(frames.depths[i % len(frames.depths)], i / 30.0))
+        if progress:
+            progress()
+    return summarise(timings)
+
+
+def run_bench(robot: Robot, config: GuardConfig, frames_core: int = 300, frames_reference: int = 10,
+              progress: Callable[[str], None] | None = None) -> dict:
+    """bench.json content: {"frames", "valid_points", "methods": {"core": ..., "reference_numpy": ...}}."""
+    from .reference import ReferencePipeline
+
+    frames = bench_frames(robot, config)
+    guard = Guard(config, robot, T_camera_base=frames.T_camera_base)
+    reference = ReferencePipeline(config, robot, frames.T_camera_base)
+    tick = (lambda name: (lambda: progress(name))) if progress else (lambda name: None)
+    methods = {
+        "core": run_method(lambda d, t: guard.step(d, frames.q, t).timings_ms, frames, frames_core, tick("core")),
+        "reference_numpy": run_method(lambda d, t: reference.step(d, frames.q, t).timings_ms, frames,
+                                      frames_reference, tick("reference_numpy")),
+    }
+    last = guard.step(frames.depths[-1], frames.q, 0.0)
+    return {
+        "frames": frames_core,
+        "valid_points": int(last.valid_points),
+        "roi_points": int(last.roi_points),
+        "methods": methods,
+        "speedup_core_vs_reference": methods["reference_numpy"]["median_ms"] / methods["core"]["median_ms"],
+    }

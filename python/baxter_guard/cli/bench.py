@@ -1,0 +1,51 @@
+"""`baxter-guard bench`: per-stage speed of the core against its baselines, in one run."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import typer
+from rich.progress import Progress
+from rich.table import Table
+
+from baxter_guard.atomic import write_json_atomic
+from baxter_guard.cli.app import app, console, fail
+from baxter_guard.config import ConfigError, load_config
+
+
+@app.command()
+def bench(
+    frames: int = typer.Option(300, "--frames", "-n", min=1, help="Frames for the C++ core."),
+    reference_frames: int = typer.Option(10, "--reference-frames", min=1, help="Frames for the (slow) numpy reference."),
+    json_path: Path = typer.Option(None, "--json", help="Write the results as JSON here."),
+    config: Path = typer.Option(None, "--config", "-c", help="TOML or YAML configuration file."),
+) -> None:
+    """Time every pipeline stage of the C++ core and of the numpy reference on the same frames.
+
+    Example: baxter-guard bench --frames 300 --json bench.json
+    """
+    from baxter_guard.bench import run_bench
+    from baxter_guard.robot import load_robot
+
+    try:
+        effective = load_config(config)
+    except ConfigError as e:
+        raise fail(str(e)) from None
+    robot = load_robot(effective.robot, effective.skeleton.spacing_m)
+    with Progress(console=console, transient=True) as bar:
+        tasks = {"core": bar.add_task("C++ core", total=frames),
+                 "reference_numpy": bar.add_task("numpy reference", total=reference_frames)}
+        results = run_bench(robot, effective, frames, reference_frames, progress=lambda name: bar.advance(tasks[name]))
+    table = Table(title=f"per-frame time, ms ({results['valid_points']} valid points, {results['roi_points']} in the ROI)")
+    table.add_column("stage")
+    for name in results["methods"]:
+        table.add_column(name, justify="right")
+    for stage in results["methods"]["core"]["stages"]:
+        table.add_row(stage, *(f"{m['stages'].get(stage, float('nan')):.2f}" for m in results["methods"].values()))
+    for key in ("median_ms", "p99_ms", "fps"):
+        table.add_row(key, *(f"{m[key]:.2f}" for m in results["methods"].values()), style="bold")
+    console.print(table)
+    console.print(f"core is {results['speedup_core_vs_reference']:.0f}x faster than the numpy reference")
+    if json_path:
+        write_json_atomic(json_path, results)
+        console.print(f"wrote {json_path}")
