@@ -18,6 +18,9 @@ void RoiFilter::setSkeleton(const Skeleton& skeleton, double roi_radius_m) {
   divisions_ = skeleton.segment_divisions;
   last_division_.resize(static_cast<std::size_t>(n));
   radius_ = static_cast<float>(roi_radius_m);
+  points_.resize(3 * static_cast<std::size_t>(skeleton.points_camera.cols()));
+  for (Eigen::Index k = 0; k < skeleton.points_camera.cols(); ++k)
+    for (int axis = 0; axis < 3; ++axis) points_[3 * k + axis] = static_cast<float>(skeleton.points_camera(axis, k));
 
   // A cell lists every segment within radius + (largest x_k step) / 2 of any of its points: the
   // nearest segment of an ROI point, and the segment of its nearest x_k, are then always listed.
@@ -100,10 +103,11 @@ bool RoiFilter::query(float px, float py, float pz, float& distance, std::int32_
     // The x_k of this segment nearest p is the one nearest the projection of p (eq. 5 spacing).
     const int m = divisions_[entry.segment];
     const int jj = std::clamp(static_cast<int>(std::lround(t * m)), 0, last_division_[entry.segment]);
-    const float f = static_cast<float>(jj) / static_cast<float>(m);
-    const float ex = px - (s.ax + f * s.dx), ey = py - (s.ay + f * s.dy), ez = pz - (s.az + f * s.dz);
-    const float dk2 = ex * ex + ey * ey + ez * ez;
     const std::int32_t kk = first_point_[entry.segment] + jj;
+    // Distances to the stored x_k, so that coincident x_k (chains meeting at a joint) tie exactly.
+    const float* x = &points_[3 * static_cast<std::size_t>(kk)];
+    const float ex = px - x[0], ey = py - x[1], ez = pz - x[2];
+    const float dk2 = ex * ex + ey * ey + ez * ez;
     if (dk2 < best_point2 || (dk2 == best_point2 && kk < best_point)) best_point2 = dk2, best_point = kk;
   }
   if (!(best2 < radius2)) return false;

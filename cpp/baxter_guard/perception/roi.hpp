@@ -44,6 +44,7 @@ class RoiFilter {
 
   std::vector<SegmentF> segments_;
   std::vector<std::int32_t> first_point_, divisions_, last_division_;
+  std::vector<float> points_;  // x_k, 3 floats each
   float radius_ = 0.0f, cell_ = 0.1f;
   float origin_[3] = {0, 0, 0};
   int dims_[3] = {0, 0, 0};
