@@ -124,12 +124,6 @@ class Robot:
     def joint_names(self) -> list[str]:
         return self.kinematics.joint_names
 
-    def neutral(self) -> np.ndarray:
-        """Joint vector at the middle of each limited joint's range (0 for unlimited joints)."""
-        lo, hi = self.kinematics.joint_lower, self.kinematics.joint_upper
-        limited = np.isfinite(lo) & np.isfinite(hi)
-        return np.where(limited, 0.5 * (np.where(limited, lo, 0.0) + np.where(limited, hi, 0.0)), 0.0)
-
 
 def load_robot(config: RobotConfig, spacing_m: float = 0.05) -> Robot:
     """Load the configured robot's URDF (KDL and Pinocchio) and skeleton definition."""
