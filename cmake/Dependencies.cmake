@@ -1,6 +1,6 @@
 # Third-party dependencies of the core, all from Debian 12 packages (DESIGN §6).
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
-find_package(PCL 1.12 REQUIRED COMPONENTS common kdtree search)
+find_package(PCL 1.12 REQUIRED COMPONENTS common kdtree search ml)
 find_package(orocos_kdl REQUIRED)
 find_package(urdfdom REQUIRED)
 

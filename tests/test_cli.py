@@ -55,13 +55,16 @@ def test_demo_writes_its_outputs(tmp_path):
 
 
 def test_bench_writes_the_documented_json(tmp_path):
-    result = run("bench", "--frames", "5", "--reference-frames", "1", "--json", str(tmp_path / "bench.json"))
+    result = run("bench", "--frames", "5", "--baseline-frames", "1", "--json", str(tmp_path / "bench.json"))
     assert result.returncode == 0, result.stderr
     bench = json.loads((tmp_path / "bench.json").read_text())
     assert bench["frames"] == 5 and bench["valid_points"] == 640 * 480  # the wall fills the image
-    for method in ("core", "reference_numpy"):
+    assert set(bench["methods"]) == {"core", "reference_numpy", "pcl_primitives"}
+    for method in bench["methods"]:
         m = bench["methods"][method]
         assert 0 < m["median_ms"] <= m["p99_ms"]
         assert set(m["stages"]) == {"skeleton", "roi", "superpixels", "self_identification", "obstacles", "collision"}
         # The stages account for the total (the rest is glue between them).
         assert sum(m["stages"].values()) <= m["median_ms"] * 1.5
+        # The scene is a meaningful one: most of its ROI is the robot's capsules.
+        assert m["last_frame"]["robot_points"] > 0.8 * m["last_frame"]["roi_points"]

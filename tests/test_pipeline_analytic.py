@@ -103,3 +103,19 @@ def test_previous_method_takes_a_near_obstacle_for_the_robot(test_robot):
     assert (r_prev.labels[obstacle_px] == LABEL_ROBOT).mean() > 0.5
     r_prop = run(test_robot, GuardConfig(), image.depth, 3)
     assert (r_prop.labels[obstacle_px] == LABEL_OBSTACLE).mean() > 0.9
+
+
+def test_pcl_primitive_roi_is_eq6_with_the_nearest_interpolation_point(test_robot):
+    """The benchmark's baseline ROI (k-d tree radius search around every x_k) is the paper's eq. 6,
+    d(p) = min_k |p - x_k|: count it independently. (Its pcl::Kmeans segmentation is not asserted:
+    started from PCL's round-robin partition it leaves superpixels empty, see bench.json.)"""
+    config = GuardConfig()
+    config.method.stages = "pcl_primitives"
+    _, skeleton, image = rendered(test_robot, config.camera)
+    result = run(test_robot, config, image.depth, 1)
+    v, u = np.nonzero(image.depth > 0)
+    z = image.depth[v, u] * 1e-3
+    p = np.column_stack([(u - 319.5) * z / 525, (v - 239.5) * z / 525, z])
+    d = np.min([np.linalg.norm(p - x, axis=1) for x in skeleton.points_camera], axis=0)
+    assert abs(result.roi_points - int((d < 0.4).sum())) <= 3  # float32 vs float64 at the boundary
+    assert result.roi_points > 5000

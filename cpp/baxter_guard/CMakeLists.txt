@@ -1,5 +1,7 @@
 # The core library: PCL, Eigen, KDL, urdfdom. No pybind11, no Python.
 add_library(baxter_guard_core STATIC
+  baselines/pcl_kmeans.cpp
+  baselines/pcl_roi.cpp
   kinematics/robot_model.cpp
   kinematics/skeleton.cpp
   perception/classify.cpp

@@ -27,6 +27,7 @@ py::object optionalVector(bool valid, const Eigen::Vector3d& v) {
 
 void bindPerception(py::module_& m) {
   py::enum_<Method>(m, "Method").value("PROPOSED", Method::Proposed).value("PREVIOUS", Method::Previous);
+  py::enum_<Stages>(m, "Stages").value("CORE", Stages::Core).value("PCL_PRIMITIVES", Stages::PclPrimitives);
 
   py::class_<Intrinsics>(m, "Intrinsics", "Depth camera of eq. 1 and its valid depth range.")
       .def(py::init<>())
@@ -43,6 +44,7 @@ void bindPerception(py::module_& m) {
   py::class_<PipelineConfig>(m, "PipelineConfig", "Parameters of every stage (DESIGN §3).")
       .def(py::init<>())
       .def_readwrite("method", &PipelineConfig::method)
+      .def_readwrite("stages", &PipelineConfig::stages)
       .def_readwrite("roi_radius_m", &PipelineConfig::roi_radius_m)
       .def_readwrite("superpixels", &PipelineConfig::superpixels)
       .def_readwrite("kmeans_max_iterations", &PipelineConfig::kmeans_max_iterations)

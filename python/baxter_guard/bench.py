@@ -27,12 +27,17 @@ class BenchFrames:
     T_camera_base: np.ndarray
 
 
+# Link radius of the capsules: below d_TH (0.05 m, eq. 9), as on Baxter, so that the robot's
+# superpixels have points within d_TH of the skeleton.
+LINK_RADIUS_M = 0.04
+
+
 def bench_frames(robot: Robot, config: GuardConfig, distinct: int = 10) -> BenchFrames:
     """`distinct` depth frames of the hand approaching the left forearm from 0.35 m to 0.05 m."""
     T = default_T_camera_base()
     q = baxter_ready(robot.joint_names)
     skeleton = robot.skeleton.compute(q, T)
-    capsules = robot_capsules(skeleton, 0.06)
+    capsules = robot_capsules(skeleton, LINK_RADIUS_M)
     forearm = skeleton.segment_names.index("left_arm: left_upper_forearm -> left_lower_forearm")
     a, b = skeleton.segment_start_camera[forearm], skeleton.segment_end_camera[forearm]
     middle = 0.5 * (a + b)
@@ -40,7 +45,7 @@ def bench_frames(robot: Robot, config: GuardConfig, distinct: int = 10) -> Bench
     wall = Plane(T[:3, :3] @ np.array([-0.8, 0, 0]) + T[:3, 3], T[:3, :3] @ np.array([1.0, 0, 0]))
     depths = []
     for gap in np.linspace(0.35, 0.05, distinct):
-        hand = Sphere(middle + towards_camera * (0.06 + 0.05 + gap), 0.05)
+        hand = Sphere(middle + towards_camera * (LINK_RADIUS_M + 0.05 + gap), 0.05)
         depths.append(render(AnalyticScene(capsules, [hand], [], wall), config.camera).depth)
     return BenchFrames(depths, q, T)
 
@@ -58,36 +63,54 @@ def summarise(per_frame: list[dict[str, float]]) -> dict:
     }
 
 
-def run_method(step: Callable[[np.ndarray, float], dict[str, float]], frames: BenchFrames, n: int,
+def run_method(step: Callable[[np.ndarray, float], object], frames: BenchFrames, n: int,
                progress: Callable[[], None] | None = None) -> dict:
-    """Run `step(depth, t) -> timings_ms` for n frames cycling through the scene, then summarise."""
+    """Run `step(depth, t) -> FrameResult` for n frames cycling through the scene, then summarise
+    the timings and what the last frame found (so that baselines are compared on results too)."""
     timings = []
     for i in range(n):
-        timings.append(step(frames.depths[i % len(frames.depths)], i / 30.0))
+        last = step(frames.depths[i % len(frames.depths)], i / 30.0)
+        timings.append(last.timings_ms)
         if progress:
             progress()
-    return summarise(timings)
+    summary = summarise(timings)
+    summary["last_frame"] = {
+        "roi_points": int(last.roi_points),
+        "robot_points": int(last.robot_points),
+        "superpixels_used": int(np.count_nonzero(np.asarray(last.superpixel_sizes) > 0)),
+        "left_distance_m": last.arms["left"].distance,
+    }
+    return summary
 
 
-def run_bench(robot: Robot, config: GuardConfig, frames_core: int = 300, frames_reference: int = 10,
+def run_bench(robot: Robot, config: GuardConfig, frames_core: int = 300, frames_baseline: int = 10,
               progress: Callable[[str], None] | None = None) -> dict:
-    """bench.json content: {"frames", "valid_points", "methods": {"core": ..., "reference_numpy": ...}}."""
+    """bench.json content: {"frames", "valid_points", "methods": {"core", "reference_numpy", "pcl_primitives"}}.
+
+    The baselines run `frames_baseline` frames each; each method starts from a fresh state."""
     from .reference import ReferencePipeline
 
     frames = bench_frames(robot, config)
-    guard = Guard(config, robot, T_camera_base=frames.T_camera_base)
+    pcl_config = config.model_copy(deep=True)
+    pcl_config.method.stages = "pcl_primitives"
+    core = Guard(config, robot, T_camera_base=frames.T_camera_base)
+    pcl = Guard(pcl_config, robot, T_camera_base=frames.T_camera_base)
     reference = ReferencePipeline(config, robot, frames.T_camera_base)
     tick = (lambda name: (lambda: progress(name))) if progress else (lambda name: None)
     methods = {
-        "core": run_method(lambda d, t: guard.step(d, frames.q, t).timings_ms, frames, frames_core, tick("core")),
-        "reference_numpy": run_method(lambda d, t: reference.step(d, frames.q, t).timings_ms, frames,
-                                      frames_reference, tick("reference_numpy")),
+        "core": run_method(lambda d, t: core.step(d, frames.q, t), frames, frames_core, tick("core")),
+        "reference_numpy": run_method(lambda d, t: reference.step(d, frames.q, t), frames, frames_baseline,
+                                      tick("reference_numpy")),
+        "pcl_primitives": run_method(lambda d, t: pcl.step(d, frames.q, t), frames, frames_baseline,
+                                     tick("pcl_primitives")),
     }
-    last = guard.step(frames.depths[-1], frames.q, 0.0)
+    last = core.step(frames.depths[-1], frames.q, 0.0)
+    core_ms = methods["core"]["median_ms"]
     return {
         "frames": frames_core,
+        "baseline_frames": frames_baseline,
         "valid_points": int(last.valid_points),
         "roi_points": int(last.roi_points),
         "methods": methods,
-        "speedup_core_vs_reference": methods["reference_numpy"]["median_ms"] / methods["core"]["median_ms"],
+        "speedup_core_vs": {name: m["median_ms"] / core_ms for name, m in methods.items() if name != "core"},
     }

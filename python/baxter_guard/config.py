@@ -107,6 +107,11 @@ class MethodConfig(_Section):
 
     name: Literal["proposed", "previous"] = "proposed"
     previous_radius_m: float = Field(0.15, gt=0, le=1.0, description="previous method: ROI points this near the skeleton are robot")
+    stages: Literal["core", "pcl_primitives"] = Field(
+        "core",
+        description="who runs the ROI and superpixel stages: 'core', or the 'pcl_primitives' baseline "
+        "(pcl::KdTreeFLANN radius search, pcl::Kmeans from scratch each frame) used by the benchmark",
+    )
 
 
 class GuardConfig(_Section):

@@ -23,6 +23,7 @@ def core_config(config: GuardConfig) -> _core.PipelineConfig:
     """The C++ pipeline parameters of a GuardConfig (DESIGN §3)."""
     c = _core.PipelineConfig()
     c.method = _core.Method.PROPOSED if config.method.name == "proposed" else _core.Method.PREVIOUS
+    c.stages = _core.Stages.CORE if config.method.stages == "core" else _core.Stages.PCL_PRIMITIVES
     c.roi_radius_m = config.roi.radius_m
     c.superpixels = config.superpixels.count
     c.kmeans_max_iterations = config.superpixels.max_iterations

@@ -42,13 +42,13 @@ float distanceToSegments(const std::vector<SegmentF>& segments, const std::vecto
   return std::sqrt(best2);
 }
 
-void classifySuperpixels(const RoiPoints& points, const std::vector<std::int32_t>& cluster, const ContinuousKMeans& kmeans,
+void classifySuperpixels(const RoiPoints& points, const std::vector<std::int32_t>& cluster,
+                         const std::vector<float>& means, const std::vector<std::int64_t>& sizes,
                          const std::vector<SegmentF>& segments, const ArmLinks& links,
                          const Eigen::Matrix<double, 3, 2>& end_effectors, double robot_threshold_m,
                          double object_radius_m, double obstacle_radius_m, std::vector<std::int8_t>& superpixel_labels,
                          std::vector<std::uint8_t>& superpixel_arms, PointLabels& out) {
-  const int k = kmeans.clusters();
-  const std::vector<float>& means = kmeans.means();
+  const auto k = static_cast<int>(sizes.size());
   superpixel_labels.assign(static_cast<std::size_t>(k), kEmptySuperpixel);
   superpixel_arms.assign(static_cast<std::size_t>(k), 0);
   std::vector<float> min_distance(static_cast<std::size_t>(k), std::numeric_limits<float>::infinity());
@@ -56,7 +56,7 @@ void classifySuperpixels(const RoiPoints& points, const std::vector<std::int32_t
     min_distance[cluster[i]] = std::min(min_distance[cluster[i]], points.distance[i]);
 
   for (int j = 0; j < k; ++j) {
-    if (kmeans.sizes()[j] == 0) continue;
+    if (sizes[j] == 0) continue;
     // Eq. 9: a superpixel with any point nearer than d_TH to the skeleton is robot.
     if (min_distance[j] < robot_threshold_m) {
       superpixel_labels[j] = kRobot;

@@ -3,7 +3,6 @@
 // and the previous method's fixed-radius rule (ref. [15]).
 
 #include "baxter_guard/kinematics/skeleton.hpp"
-#include "baxter_guard/perception/kmeans.hpp"
 #include "baxter_guard/perception/roi.hpp"
 
 #include <array>
@@ -30,9 +29,11 @@ struct PointLabels {
   std::vector<std::uint8_t> robot;  // 1 for points of P_r
 };
 
-/// Eq. 9, 11, 12 on the superpixels, then onto their points. `superpixel_labels` gets Label codes
-/// or kEmptySuperpixel; `superpixel_arms` the obstacle bit masks.
-void classifySuperpixels(const RoiPoints& points, const std::vector<std::int32_t>& cluster, const ContinuousKMeans& kmeans,
+/// Eq. 9, 11, 12 on the superpixels (`means`: 3 floats each, `sizes`: their point counts), then
+/// onto their points. `superpixel_labels` gets Label codes or kEmptySuperpixel; `superpixel_arms`
+/// the obstacle bit masks.
+void classifySuperpixels(const RoiPoints& points, const std::vector<std::int32_t>& cluster,
+                         const std::vector<float>& means, const std::vector<std::int64_t>& sizes,
                          const std::vector<SegmentF>& segments, const ArmLinks& links,
                          const Eigen::Matrix<double, 3, 2>& end_effectors, double robot_threshold_m,
                          double object_radius_m, double obstacle_radius_m, std::vector<std::int8_t>& superpixel_labels,

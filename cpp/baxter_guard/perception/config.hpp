@@ -15,9 +15,14 @@ struct Intrinsics {
 /// Which self-identification runs: the paper's, or the fixed-radius neighbourhood of its ref. [15].
 enum class Method { Proposed = 0, Previous = 1 };
 
+/// Who implements the ROI and superpixel stages: our core, or the PCL-primitive baseline
+/// (pcl::KdTreeFLANN radius search for eq. 6-7, pcl::Kmeans for eq. 8) that the benchmark compares against.
+enum class Stages { Core = 0, PclPrimitives = 1 };
+
 /// Parameters of every stage (DESIGN §3); the defaults are the paper's.
 struct PipelineConfig {
   Method method = Method::Proposed;
+  Stages stages = Stages::Core;
   double roi_radius_m = 0.4;         // r_ROI (eq. 7)
   int superpixels = 30;              // k_s (eq. 8)
   int kmeans_max_iterations = 10;

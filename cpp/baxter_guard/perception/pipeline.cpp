@@ -25,6 +25,7 @@ Pipeline::Pipeline(const RobotModel& robot, const SkeletonModel& skeleton, const
       intrinsics_(intrinsics),
       T_camera_base_(T_camera_base),
       kmeans_((validate(config), config.superpixels), config.kmeans_max_iterations, config.kmeans_tolerance_m),
+      pcl_kmeans_(config.superpixels),
       spheres_(config.sphere_filter, config.sphere_min_points, config.sphere_initial_radius_m),
       filters_{CollisionFilter(config.collision_filter), CollisionFilter(config.collision_filter)} {
   validate(intrinsics);
@@ -38,6 +39,7 @@ void Pipeline::reset() {
 
 void Pipeline::process(const std::uint16_t* depth, const Eigen::VectorXd& q, double /*t*/, FrameResult& out) {
   const bool proposed = config_.method == Method::Proposed;
+  const bool pcl_stages = config_.stages == Stages::PclPrimitives;
   out.timings_ms.clear();
   const Clock::time_point start = Clock::now();
   Clock::time_point lap = start;
@@ -47,26 +49,35 @@ void Pipeline::process(const std::uint16_t* depth, const Eigen::VectorXd& q, dou
   skeleton_model_.compute(T_base_frame_, T_camera_base_, skeleton_);
   links_.build(skeleton_);
   roi_filter_.setSkeleton(skeleton_, config_.roi_radius_m);
+  if (pcl_stages) pcl_roi_.setSkeleton(skeleton_, config_.roi_radius_m);
   out.timings_ms.emplace_back("skeleton", elapsedMs(lap));
 
   // Stages 2-3 (eq. 1, 6, 7): the cloud and its region of interest.
   depthToCloud(depth, intrinsics_, cloud_);
-  roi_filter_.filter(cloud_, roi_);
+  if (pcl_stages)
+    pcl_roi_.filter(cloud_, roi_);
+  else
+    roi_filter_.filter(cloud_, roi_);
   out.timings_ms.emplace_back("roi", elapsedMs(lap));
 
   const int sphere_count = static_cast<int>(skeleton_.points_camera.cols());
   if (proposed) {
     // Stage 4 (eq. 8): continuous k-means superpixels.
-    kmeans_.cluster(roi_, cluster_);
+    if (pcl_stages)
+      pcl_kmeans_.cluster(roi_, cluster_);
+    else
+      kmeans_.cluster(roi_, cluster_);
+    const std::vector<float>& means = pcl_stages ? pcl_kmeans_.means() : kmeans_.means();
+    const std::vector<std::int64_t>& sizes = pcl_stages ? pcl_kmeans_.sizes() : kmeans_.sizes();
     out.timings_ms.emplace_back("superpixels", elapsedMs(lap));
     // Stages 5-6 (eq. 9, 10) and 7-8 (eq. 11, 12).
-    classifySuperpixels(roi_, cluster_, kmeans_, roi_filter_.segments(), links_, skeleton_.end_effectors_camera,
+    classifySuperpixels(roi_, cluster_, means, sizes, roi_filter_.segments(), links_, skeleton_.end_effectors_camera,
                         config_.robot_threshold_m, config_.object_radius_m, config_.obstacle_radius_m,
                         out.superpixel_labels, out.superpixel_obstacle_arms, point_labels_);
     spheres_.update(roi_, point_labels_.robot, sphere_count);
     out.timings_ms.emplace_back("self_identification", elapsedMs(lap));
-    out.superpixel_means = kmeans_.means();
-    out.superpixel_sizes = kmeans_.sizes();
+    out.superpixel_means = means;
+    out.superpixel_sizes = sizes;
     out.sphere_radii = spheres_.radii();
     out.sphere_counts = spheres_.counts();
   } else {

@@ -1,6 +1,8 @@
 #pragma once
 // The whole per-frame pipeline of the paper (§3) behind one call; owns every per-frame buffer.
 
+#include "baxter_guard/baselines/pcl_kmeans.hpp"
+#include "baxter_guard/baselines/pcl_roi.hpp"
 #include "baxter_guard/kinematics/robot_model.hpp"
 #include "baxter_guard/kinematics/skeleton.hpp"
 #include "baxter_guard/perception/classify.hpp"
@@ -47,6 +49,8 @@ class Pipeline {
   Eigen::Isometry3d T_camera_base_;
 
   ContinuousKMeans kmeans_;
+  PclRoiSearch pcl_roi_;             // Stages::PclPrimitives only
+  PclKMeansSuperpixels pcl_kmeans_;  // Stages::PclPrimitives only
   SphereModel spheres_;
   std::array<CollisionFilter, 2> filters_;
 

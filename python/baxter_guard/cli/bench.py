@@ -16,11 +16,13 @@ from baxter_guard.config import ConfigError, load_config
 @app.command()
 def bench(
     frames: int = typer.Option(300, "--frames", "-n", min=1, help="Frames for the C++ core."),
-    reference_frames: int = typer.Option(10, "--reference-frames", min=1, help="Frames for the (slow) numpy reference."),
+    baseline_frames: int = typer.Option(
+        10, "--baseline-frames", min=1, help="Frames for each (slow) baseline: numpy reference, PCL primitives."),
     json_path: Path = typer.Option(None, "--json", help="Write the results as JSON here."),
     config: Path = typer.Option(None, "--config", "-c", help="TOML or YAML configuration file."),
 ) -> None:
-    """Time every pipeline stage of the C++ core and of the numpy reference on the same frames.
+    """Time every pipeline stage of the C++ core and of its baselines (the numpy reference, and PCL
+    primitives: pcl::KdTreeFLANN + pcl::Kmeans) on the same frames.
 
     Example: baxter-guard bench --frames 300 --json bench.json
     """
@@ -34,8 +36,9 @@ def bench(
     robot = load_robot(effective.robot, effective.skeleton.spacing_m)
     with Progress(console=console, transient=True) as bar:
         tasks = {"core": bar.add_task("C++ core", total=frames),
-                 "reference_numpy": bar.add_task("numpy reference", total=reference_frames)}
-        results = run_bench(robot, effective, frames, reference_frames, progress=lambda name: bar.advance(tasks[name]))
+                 "reference_numpy": bar.add_task("numpy reference", total=baseline_frames),
+                 "pcl_primitives": bar.add_task("PCL primitives", total=baseline_frames)}
+        results = run_bench(robot, effective, frames, baseline_frames, progress=lambda name: bar.advance(tasks[name]))
     table = Table(title=f"per-frame time, ms ({results['valid_points']} valid points, {results['roi_points']} in the ROI)")
     table.add_column("stage")
     for name in results["methods"]:
@@ -45,7 +48,8 @@ def bench(
     for key in ("median_ms", "p99_ms", "fps"):
         table.add_row(key, *(f"{m[key]:.2f}" for m in results["methods"].values()), style="bold")
     console.print(table)
-    console.print(f"core is {results['speedup_core_vs_reference']:.0f}x faster than the numpy reference")
+    for name, ratio in results["speedup_core_vs"].items():
+        console.print(f"core is {ratio:.0f}x faster than {name}")
     if json_path:
         write_json_atomic(json_path, results)
         console.print(f"wrote {json_path}")
