@@ -1,0 +1,65 @@
+"""`baxter-guard replay`: run the guard over a recorded directory (DESIGN §4) and write its results."""
+
+from __future__ import annotations
+
+from enum import Enum
+from pathlib import Path
+from typing import Annotated
+
+import typer
+from rich.markup import escape
+from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeRemainingColumn
+
+from baxter_guard.cli.app import app, console, fail
+from baxter_guard.config import ConfigError, load_config
+from baxter_guard.robot import RobotFilesError
+
+
+class ReplayMethod(str, Enum):
+    proposed = "proposed"
+    previous = "previous"
+    previous_large = "previous-large"
+
+
+@app.command("replay")
+def replay_command(
+    recording: Annotated[Path, typer.Argument(help="Recording directory (meta.json, frames.jsonl, depth/).",
+                                              metavar="DIR", show_default=False)],
+    output: Annotated[Path, typer.Option("--output", "-o", help="Output directory to write (replaces an earlier "
+                                         "replay's output; any other existing directory is refused).",
+                                         metavar="OUT", show_default=False)],
+    method: Annotated[ReplayMethod, typer.Option(
+        help="proposed: the paper's method; previous: its ref. [15]; previous-large: ref. [15] with the ROI "
+             "radius doubled (Table 1).")] = ReplayMethod.proposed,
+    labels: Annotated[bool, typer.Option("--labels", help="Also write labels/NNNNNN.png (uint8 label codes).")] = False,
+    config: Annotated[Path, typer.Option("--config", "-c", help="TOML or YAML configuration file.")] = None,
+) -> None:
+    """Replay a recording through the guard: OUT/results.jsonl (per frame and arm: distance, raw
+    distance, collision points in the base frame, stage timings), OUT/config.toml and, with
+    --labels, OUT/labels/. OUT appears only when every frame succeeded.
+
+    Example:
+
+        baxter-guard replay recordings/hand-approach -o results/hand-approach --method previous-large --labels
+    """
+    from baxter_guard.replay import replay
+
+    try:
+        effective = load_config(config)
+    except ConfigError as e:
+        raise fail(str(e)) from None
+    columns = (TextColumn("replaying"), BarColumn(), MofNCompleteColumn(), TimeRemainingColumn())
+    try:
+        with Progress(*columns, console=console, transient=True, disable=not console.is_terminal) as bar:
+            task = bar.add_task("replay", total=None)
+            summary = replay(recording, output, effective, method=method.value, labels=labels,
+                             progress=lambda done, total: bar.update(task, completed=done, total=total))
+    except (ValueError, RobotFilesError, FileExistsError) as e:  # RecordingError and ConfigError are ValueErrors
+        raise fail(str(e)) from None
+    except OSError as e:
+        raise fail(f"{e.filename or output}: {e.strerror or e}") from None
+    console.print(
+        f"{summary['frames']} frames ({summary['method']}): median {summary['median_ms']:.2f} ms/frame "
+        f"({summary['fps']:.0f} fps, core clock); results in [bold]{escape(str(output))}[/]",
+        highlight=False,
+    )

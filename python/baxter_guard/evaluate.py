@@ -1,0 +1,105 @@
+"""`baxter-guard evaluate`: the paper's Table 1 on simulated recordings. Each scene is simulated
+once (or read from a folder of recordings), then every method runs on the same frames and is
+scored against the ground truth (DESIGN §5); results.json and figures go to the output folder."""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+
+from baxter_guard.atomic import write_json_atomic, write_text_atomic
+from baxter_guard.config import GuardConfig, dump_config
+from baxter_guard.guard import Guard
+from baxter_guard.metrics import SceneScore, combine
+from baxter_guard.recording import Recording
+from baxter_guard.replay import iter_results, method_config
+from baxter_guard.result import ARMS
+from baxter_guard.robot import Robot
+
+# Replay's method names and the keys of results.json (issue 4: Table 1's three rows).
+METHODS = {"proposed": "proposed", "previous": "previous_same_roi", "previous-large": "previous_large_roi"}
+
+
+@dataclass
+class KeyFrame:
+    """The frame a figure shows: the one with the smallest true distance (else the last)."""
+
+    true_distance: float = float("inf")
+    index: int = -1
+    depth: np.ndarray | None = None
+    truth_labels: np.ndarray | None = None
+    labels: dict[str, np.ndarray] = field(default_factory=dict)
+
+
+def _true_min(truth_arms: dict | None) -> float:
+    distances = [a["distance"] for a in (truth_arms or {}).values() if a["distance"] is not None]
+    return min(distances, default=float("inf"))
+
+
+def score_method(recording: Recording, config: GuardConfig, robot: Robot, method: str,
+                 key: KeyFrame, progress: Callable[[], None] | None = None) -> SceneScore:
+    """Run one method over a recording with ground truth and score every (frame, arm) pair."""
+    effective = method_config(config, method)
+    meta = recording.meta
+    guard = Guard(effective, robot, camera=meta.camera_config(effective.camera), T_camera_base=meta.T_camera_base)
+    score = SceneScore(effective.obstacles.obstacle_radius_m, effective.avoidance.start_distance_m)
+    first_method = not key.labels
+    for record, result in iter_results(recording, guard):
+        if record.truth_arms is None:
+            raise ValueError(f"{recording.directory}: frame {record.index} has no ground truth (truth.jsonl)")
+        score.frame_ms.append(result.timings_ms["total"])
+        score.series["t"].append(record.t)
+        for arm in ARMS:
+            reported, truth = result.arms[arm].distance, record.truth_arms[arm]["distance"]
+            score.add_arm(reported, truth)
+            score.series[arm].setdefault("reported", []).append(reported)
+            score.series[arm].setdefault("truth", []).append(truth)
+        if record.truth_labels is not None:
+            score.mask.add(result.labels, record.truth_labels)
+        true_min = _true_min(record.truth_arms)
+        if first_method and (true_min < key.true_distance or (key.true_distance == float("inf") and record.index >= key.index)):
+            key.true_distance, key.index = true_min, record.index
+            key.depth, key.truth_labels = record.depth.copy(), record.truth_labels
+        if record.index == key.index:
+            key.labels[METHODS[method]] = result.labels.copy()
+        if progress:
+            progress()
+    return score
+
+
+def evaluate_recordings(recordings: dict[str, Path], config: GuardConfig, robot: Robot, out_dir: Path,
+                        methods: tuple[str, ...] = tuple(METHODS), progress: Callable[[str], None] | None = None) -> dict:
+    """Score `methods` on every recording; write OUT/results.json, OUT/config.toml and figures."""
+    from baxter_guard import figures
+
+    out_dir = Path(out_dir)
+    scores: dict[str, dict[str, SceneScore]] = {}
+    for scene, directory in recordings.items():
+        recording = Recording.open(directory)
+        key = KeyFrame()
+        scores[scene] = {}
+        for method in methods:
+            tick = (lambda: progress(scene)) if progress else None
+            scores[scene][METHODS[method]] = score_method(recording, config, robot, method, key, tick)
+        by_method = scores[scene]
+        figures.segmentation_figure(
+            out_dir / "figures" / f"{scene}_segmentation.png", key.depth, key.truth_labels, key.labels,
+            f"{scene}: frame {key.index}" + (f", true distance {key.true_distance:.3f} m" if np.isfinite(key.true_distance) else ""))
+        any_score = next(iter(by_method.values()))
+        figures.distance_figure(
+            out_dir / "figures" / f"{scene}_distance.png", np.array(any_score.series["t"]),
+            {arm: any_score.series[arm]["truth"] for arm in ARMS},
+            {name: {arm: s.series[arm]["reported"] for arm in ARMS} for name, s in by_method.items()},
+            config.obstacles.obstacle_radius_m, config.avoidance.start_distance_m, config.avoidance.critical_distance_m,
+            scene)
+    results = {
+        "methods": {METHODS[m]: combine([scores[s][METHODS[m]] for s in scores]) for m in methods},
+        "scenes": {s: {name: score.summary() for name, score in by_method.items()} for s, by_method in scores.items()},
+    }
+    figures.summary_figure(out_dir / "figures" / "summary.png", results["methods"])
+    write_json_atomic(out_dir / "results.json", results)
+    write_text_atomic(out_dir / "config.toml", dump_config(config))
+    return results

@@ -1,0 +1,494 @@
+"""Recordings (DESIGN §4): a directory of depth frames and joint states, with optional ground truth.
+
+    meta.json       {"format": "baxter-guard-recording/1", "width", "height", "fx", "fy", "cx", "cy",
+                     "depth_unit_m", "T_camera_base": 4×4, "joint_names": [...], "robot": "baxter"}
+    frames.jsonl    {"index", "t", "depth": "depth/000000.png", "joints": [...]} one frame a line
+    depth/NNNNNN.png  16-bit depth in depth units (0 = no reading)
+    truth/NNNNNN.png  optional 8-bit true labels (result.LABEL_* codes)
+    truth.jsonl     optional {"index", "arms": {"left": {"distance", "p_robot", "p_obstacle"}, "right": ...}}
+                    true distances and points, robot base frame, one line per frame
+
+`RecordingWriter` assembles a recording under a temporary sibling name and renames it into place
+only when it is closed without error; `Recording.open` validates everything but the images up
+front and decodes each frame's PNGs when the frame is read. Errors name the file and line."""
+
+from __future__ import annotations
+
+import copy
+import json
+import math
+import numbers
+import os
+from collections.abc import Callable, Iterator, Sequence
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+from PIL import Image
+
+from .atomic import StagedDirectory, write_json_atomic, write_text_atomic
+from .config import CameraConfig
+from .result import ARMS, LABEL_OTHER
+
+FORMAT = "baxter-guard-recording/1"
+META_FILE, FRAMES_FILE, TRUTH_FILE = "meta.json", "frames.jsonl", "truth.jsonl"
+DEPTH_DIR, TRUTH_DIR = "depth", "truth"
+RIGID_TOLERANCE = 1e-6
+
+
+class RecordingError(ValueError):
+    """A recording that cannot be read as DESIGN §4 says; the message names the file and line."""
+
+
+# --------------------------------------------------------------------------------------------
+# Value checks shared by the reader and the writer (they raise ValueError naming the value)
+
+
+def _number(value: Any, what: str) -> float:
+    if isinstance(value, bool) or not isinstance(value, numbers.Real) or not math.isfinite(value):
+        raise ValueError(f"{what} must be a finite number, got {value!r}")
+    return float(value)
+
+
+def _positive_int(value: Any, what: str) -> int:
+    if isinstance(value, bool) or not isinstance(value, numbers.Integral) or value <= 0:
+        raise ValueError(f"{what} must be a positive integer, got {value!r}")
+    return int(value)
+
+
+def _vector(value: Any, length: int, what: str) -> np.ndarray:
+    if isinstance(value, np.ndarray):
+        value = value.tolist()
+    if not isinstance(value, (list, tuple)) or len(value) != length:
+        got = f"{len(value)} values" if isinstance(value, (list, tuple)) else repr(value)
+        raise ValueError(f"{what} must be a list of {length} numbers, got {got}")
+    return np.array([_number(v, f"{what}[{i}]") for i, v in enumerate(value)], dtype=np.float64)
+
+
+def _rigid(value: Any, what: str) -> np.ndarray:
+    T = np.asarray(value, dtype=object)  # ragged nested lists give a shape other than (4, 4)
+    if T.shape != (4, 4):
+        raise ValueError(f"{what} must be a 4x4 matrix, got shape {T.shape}")
+    T = np.array([[_number(v, f"{what}[{r}][{c}]") for c, v in enumerate(row)] for r, row in enumerate(T)])
+    R = T[:3, :3]
+    if (not np.allclose(T[3], [0, 0, 0, 1], atol=RIGID_TOLERANCE)
+            or not np.allclose(R.T @ R, np.eye(3), atol=RIGID_TOLERANCE) or np.linalg.det(R) <= 0):
+        raise ValueError(f"{what} is not a rigid transform (rotation with det +1, last row 0 0 0 1): {T.tolist()}")
+    return T
+
+
+def _truth_arms(value: Any, what: str) -> dict[str, dict[str, Any]]:
+    """The `arms` object of a truth.jsonl line, normalised to plain floats and lists."""
+    if not isinstance(value, dict) or set(value) != set(ARMS):
+        got = sorted(value) if isinstance(value, dict) else repr(value)
+        raise ValueError(f"{what} must be an object with keys {list(ARMS)}, got {got}")
+    arms = {}
+    for arm in ARMS:
+        entry = value[arm]
+        keys = ("distance", "p_robot", "p_obstacle")
+        if not isinstance(entry, dict) or set(entry) != set(keys):
+            got = sorted(entry) if isinstance(entry, dict) else repr(entry)
+            raise ValueError(f"{what}.{arm} must be an object with keys {list(keys)}, got {got}")
+        d = entry["distance"]
+        arms[arm] = {
+            "distance": None if d is None else _number(d, f"{what}.{arm}.distance"),
+            **{k: None if entry[k] is None else _vector(entry[k], 3, f"{what}.{arm}.{k}").tolist()
+               for k in ("p_robot", "p_obstacle")},
+        }
+    return arms
+
+
+# --------------------------------------------------------------------------------------------
+# Metadata
+
+
+@dataclass
+class RecordingMeta:
+    """meta.json: the camera that recorded (intrinsics, eq. 1, and T_camera_base, eq. 3), the
+    robot and the order of every frame's joint vector. Validated on construction (ValueError)."""
+
+    width: int
+    height: int
+    fx: float
+    fy: float
+    cx: float
+    cy: float
+    depth_unit_m: float
+    T_camera_base: np.ndarray
+    joint_names: list[str]
+    robot: str
+
+    def __post_init__(self) -> None:
+        self.width = _positive_int(self.width, "width")
+        self.height = _positive_int(self.height, "height")
+        for name in ("fx", "fy", "depth_unit_m"):
+            if _number(getattr(self, name), name) <= 0:
+                raise ValueError(f"{name} must be positive, got {getattr(self, name)!r}")
+        self.fx, self.fy, self.depth_unit_m = float(self.fx), float(self.fy), float(self.depth_unit_m)
+        self.cx, self.cy = _number(self.cx, "cx"), _number(self.cy, "cy")
+        self.T_camera_base = _rigid(self.T_camera_base, "T_camera_base")
+        if not isinstance(self.joint_names, (list, tuple)) or not all(isinstance(n, str) and n for n in self.joint_names):
+            raise ValueError(f"joint_names must be a list of non-empty strings, got {self.joint_names!r}")
+        duplicates = sorted({n for n in self.joint_names if list(self.joint_names).count(n) > 1})
+        if duplicates:
+            raise ValueError(f"joint_names lists {duplicates} more than once")
+        self.joint_names = list(self.joint_names)
+        if not isinstance(self.robot, str) or not self.robot:
+            raise ValueError(f"robot must be a non-empty string, got {self.robot!r}")
+
+    def to_json(self) -> dict[str, Any]:
+        """The meta.json object, with its format string."""
+        return {"format": FORMAT, "width": self.width, "height": self.height, "fx": self.fx, "fy": self.fy,
+                "cx": self.cx, "cy": self.cy, "depth_unit_m": self.depth_unit_m,
+                "T_camera_base": self.T_camera_base.tolist(), "joint_names": list(self.joint_names),
+                "robot": self.robot}
+
+    @classmethod
+    def from_json(cls, data: Any, source: str) -> RecordingMeta:
+        """Validate a parsed meta.json; RecordingError names `source` and the bad field."""
+        if not isinstance(data, dict):
+            raise RecordingError(f"{source}: expected a JSON object, got {type(data).__name__}")
+        if data.get("format") != FORMAT:
+            raise RecordingError(f"{source}: format is {data.get('format')!r}, expected {FORMAT!r}")
+        fields = ("width", "height", "fx", "fy", "cx", "cy", "depth_unit_m", "T_camera_base", "joint_names", "robot")
+        missing = [name for name in fields if name not in data]
+        if missing:
+            raise RecordingError(f"{source}: missing {missing}")
+        try:
+            return cls(**{name: data[name] for name in fields})
+        except ValueError as e:
+            raise RecordingError(f"{source}: {e}") from None
+
+    def camera_config(self, base: CameraConfig | None = None) -> CameraConfig:
+        """The recording camera's intrinsics, with the depth range limits of `base` (default: Kinect v1's)."""
+        base = base or CameraConfig()
+        return CameraConfig(width=self.width, height=self.height, fx=self.fx, fy=self.fy, cx=self.cx, cy=self.cy,
+                            depth_unit_m=self.depth_unit_m, min_depth_m=base.min_depth_m, max_depth_m=base.max_depth_m)
+
+    def joints_for(self, robot_joint_names: Sequence[str], joints: np.ndarray) -> np.ndarray:
+        """A recorded joint vector (joint_names order) reordered into `robot_joint_names` order;
+        recorded joints the robot does not have are dropped. ValueError names missing joints."""
+        index = {name: i for i, name in enumerate(self.joint_names)}
+        missing = [name for name in robot_joint_names if name not in index]
+        if missing:
+            raise ValueError(f"joint_names lack the robot's joints {missing}")
+        return np.asarray(joints, dtype=np.float64)[[index[name] for name in robot_joint_names]]
+
+
+# --------------------------------------------------------------------------------------------
+# PNG images
+
+
+def write_png(path: Path, image: np.ndarray) -> None:
+    """Write a (H, W) uint16 (16-bit PNG) or uint8 (8-bit PNG) image losslessly."""
+    if image.dtype not in (np.uint16, np.uint8) or image.ndim != 2:
+        raise ValueError(f"{path.name}: expected a (H, W) uint16 or uint8 image, got {image.dtype} {image.shape}")
+    Image.fromarray(np.ascontiguousarray(image)).save(path, format="PNG", compress_level=1)
+
+
+def read_png(path: Path, dtype: type, shape: tuple[int, int], what: str) -> np.ndarray:
+    """Decode a grayscale PNG of `dtype` (uint16 or uint8) and `shape` (H, W); RecordingError
+    naming `what` (the file, and the line that refers to it) when it is missing, corrupt or wrong."""
+    try:
+        with Image.open(path) as image:
+            image.load()
+            kind, mode, pixels = image.format, image.mode, np.asarray(image)
+    except FileNotFoundError:
+        raise RecordingError(f"{what}: file is missing") from None
+    except (OSError, SyntaxError, ValueError) as e:
+        raise RecordingError(f"{what}: cannot decode the PNG ({e})") from None
+    if kind != "PNG" or mode not in (("I;16", "I") if dtype == np.uint16 else ("L",)):
+        bits = "16" if dtype == np.uint16 else "8"
+        raise RecordingError(f"{what}: expected a {bits}-bit grayscale PNG, got {kind} mode {mode}")
+    if pixels.shape != shape:
+        raise RecordingError(f"{what}: image is {pixels.shape[1]}x{pixels.shape[0]}, "
+                             f"meta.json says {shape[1]}x{shape[0]}")
+    if pixels.dtype != dtype:  # Pillow may decode 16-bit PNGs as 32-bit mode "I"
+        if pixels.min() < 0 or pixels.max() > np.iinfo(dtype).max:
+            raise RecordingError(f"{what}: values outside {np.dtype(dtype).name}")
+        pixels = pixels.astype(dtype)
+    return pixels
+
+
+def frame_file(folder: str, index: int) -> str:
+    """Relative path of frame `index`'s image in `folder` ('depth' or 'truth')."""
+    return f"{folder}/{index:06d}.png"
+
+
+def _empty_or_has(marker: str) -> Callable[[Path], bool]:
+    return lambda directory: not any(directory.iterdir()) or (directory / marker).is_file()
+
+
+# --------------------------------------------------------------------------------------------
+# Writing
+
+
+class RecordingWriter:
+    """Write a recording frame by frame: `with RecordingWriter(dir, meta) as w: w.add(t, depth, joints)`.
+
+    The recording appears at `directory` only when the writer closes without error; an exception
+    inside the `with` block leaves nothing there. An existing `directory` is an error unless
+    `overwrite` (and then it must be a recording or empty; it is replaced at close)."""
+
+    def __init__(self, directory: str | os.PathLike[str], meta: RecordingMeta, overwrite: bool = False):
+        if not isinstance(meta, RecordingMeta):
+            raise TypeError(f"meta must be a RecordingMeta, got {type(meta).__name__}")
+        if Path(directory).exists() and not overwrite:
+            raise FileExistsError(f"{directory} already exists (overwrite=True replaces it)")
+        self.meta = meta
+        self._stage = StagedDirectory(directory, _empty_or_has(META_FILE), "a recording")
+        (self._stage.path / DEPTH_DIR).mkdir()
+        self._frame_lines: list[str] = []
+        self._truth_lines: list[str] = []
+        self._with_truth_labels: bool | None = None
+        self._with_truth_arms: bool | None = None
+        self._last_t = -math.inf
+        self._closed = False
+
+    @property
+    def directory(self) -> Path:
+        return self._stage.target
+
+    def __len__(self) -> int:
+        return len(self._frame_lines)
+
+    def _image(self, image: Any, dtype: type, what: str) -> np.ndarray:
+        shape = (self.meta.height, self.meta.width)
+        if not isinstance(image, np.ndarray) or image.dtype != dtype or image.shape != shape:
+            got = f"{image.dtype} {image.shape}" if isinstance(image, np.ndarray) else type(image).__name__
+            raise ValueError(f"{what} must be a {shape} {np.dtype(dtype).name} array (meta {self.meta.width}x"
+                             f"{self.meta.height}), got {got}")
+        return image
+
+    def _same_as_first(self, given: bool, seen: bool | None, what: str) -> bool:
+        if seen is not None and given != seen:
+            raise ValueError(f"frame {len(self)}: {what} must be given for every frame or for none")
+        return given
+
+    def add(self, t: float, depth: np.ndarray, joints: np.ndarray,
+            truth_labels: np.ndarray | None = None, truth_arms: dict | None = None) -> int:
+        """Append a frame: t seconds (not before the previous frame's), depth (H, W) uint16 in
+        depth units, joints in meta.joint_names order; optional true labels (H, W) uint8 and
+        true arm distances (truth.jsonl `arms`, base frame). Returns the frame's index."""
+        self._check_open()
+        index = len(self)
+        t = _number(t, f"frame {index}: t")
+        if t < self._last_t:
+            raise ValueError(f"frame {index}: t = {t} is before the previous frame's {self._last_t}")
+        depth = self._image(depth, np.uint16, f"frame {index}: depth")
+        q = _vector(joints, len(self.meta.joint_names), f"frame {index}: joints (meta.joint_names order)")
+        labels_given = self._same_as_first(truth_labels is not None, self._with_truth_labels, "truth_labels")
+        arms_given = self._same_as_first(truth_arms is not None, self._with_truth_arms, "truth_arms")
+        if labels_given:
+            truth_labels = self._image(truth_labels, np.uint8, f"frame {index}: truth_labels")
+            if truth_labels.max() > LABEL_OTHER:
+                raise ValueError(f"frame {index}: truth_labels has code {truth_labels.max()}, codes are 0..{LABEL_OTHER}")
+        arms = _truth_arms(truth_arms, f"frame {index}: truth_arms") if arms_given else None
+
+        if labels_given and self._with_truth_labels is None:
+            (self._stage.path / TRUTH_DIR).mkdir()
+        write_png(self._stage.path / frame_file(DEPTH_DIR, index), depth)
+        if labels_given:
+            write_png(self._stage.path / frame_file(TRUTH_DIR, index), truth_labels)
+        self._frame_lines.append(json.dumps(
+            {"index": index, "t": t, "depth": frame_file(DEPTH_DIR, index), "joints": q.tolist()}))
+        if arms_given:
+            self._truth_lines.append(json.dumps({"index": index, "arms": arms}))
+        self._with_truth_labels, self._with_truth_arms, self._last_t = labels_given, arms_given, t
+        return index
+
+    def _check_open(self) -> None:
+        if self._closed:
+            raise ValueError(f"the writer of {self.directory} is closed")
+
+    def close(self) -> Path:
+        """Write meta.json and the jsonl files and move the recording into place; returns its directory."""
+        self._check_open()
+        if not self._frame_lines:
+            self.abort()
+            raise ValueError(f"{self.directory}: a recording needs at least one frame, none was added")
+        try:
+            write_json_atomic(self._stage.path / META_FILE, self.meta.to_json())
+            write_text_atomic(self._stage.path / FRAMES_FILE, "\n".join(self._frame_lines) + "\n")
+            if self._with_truth_arms:
+                write_text_atomic(self._stage.path / TRUTH_FILE, "\n".join(self._truth_lines) + "\n")
+            directory = self._stage.commit()
+        except BaseException:
+            self.abort()
+            raise
+        self._closed = True
+        return directory
+
+    def abort(self) -> None:
+        """Drop everything written so far; `directory` is left as it was."""
+        self._closed = True
+        self._stage.discard()
+
+    def __enter__(self) -> RecordingWriter:
+        return self
+
+    def __exit__(self, exc_type, exc, tb) -> None:
+        if exc_type is None:
+            self.close()
+        else:
+            self.abort()
+
+
+# --------------------------------------------------------------------------------------------
+# Reading
+
+
+@dataclass
+class FrameRecord:
+    """One recorded frame. `joints` in meta.joint_names order; the truth fields are None when
+    the recording has no ground truth (`truth_arms` is the truth.jsonl `arms` object, base frame)."""
+
+    index: int
+    t: float
+    depth: np.ndarray  # (H, W) uint16 depth units, 0 = no reading
+    joints: np.ndarray  # (n,) float64
+    truth_labels: np.ndarray | None = None  # (H, W) uint8 result.LABEL_* codes
+    truth_arms: dict | None = None
+
+
+@dataclass
+class _FrameEntry:
+    index: int
+    t: float
+    depth_file: str
+    line: int
+    joints: np.ndarray
+    truth_arms: dict | None
+
+
+def _jsonl(path: Path) -> Iterator[tuple[int, dict]]:
+    """(line number, object) of every non-empty line of a JSON-lines file."""
+    with path.open("rb") as f:
+        for number, raw in enumerate(f, start=1):
+            if not raw.strip():
+                continue
+            try:
+                data = json.loads(raw.decode("utf-8"))
+            except ValueError as e:  # JSONDecodeError, UnicodeDecodeError
+                raise RecordingError(f"{path} line {number}: not valid JSON ({e})") from None
+            if not isinstance(data, dict):
+                raise RecordingError(f"{path} line {number}: expected a JSON object, got {type(data).__name__}")
+            yield number, data
+
+
+def _relative_file(directory: Path, value: Any, what: str) -> str:
+    if not isinstance(value, str) or not value or Path(value).is_absolute() or ".." in Path(value).parts:
+        raise ValueError(f"{what} must be a path relative to the recording, got {value!r}")
+    if not (directory / value).is_file():
+        raise ValueError(f"{what}: {directory / value} is missing")
+    return value
+
+
+class Recording:
+    """A recording on disk, validated on `open`; frames are decoded one at a time when read."""
+
+    def __init__(self, directory: Path, meta: RecordingMeta, entries: list[_FrameEntry], truth_labels: bool):
+        self.directory = directory
+        self.meta = meta
+        self._entries = entries
+        self._truth_labels = truth_labels
+
+    @classmethod
+    def open(cls, directory: str | os.PathLike[str]) -> Recording:
+        """Read and check meta.json, frames.jsonl and truth.jsonl, and that every image file exists."""
+        directory = Path(directory)
+        if not directory.is_dir():
+            raise RecordingError(f"{directory}: not a recording directory (it does not exist or is a file)")
+        meta_path = directory / META_FILE
+        try:
+            data = json.loads(meta_path.read_text(encoding="utf-8"))
+        except FileNotFoundError:
+            raise RecordingError(f"{meta_path}: missing; {directory} is not a recording") from None
+        except ValueError as e:  # JSONDecodeError, UnicodeDecodeError
+            raise RecordingError(f"{meta_path}: not valid JSON ({e})") from None
+        meta = RecordingMeta.from_json(data, str(meta_path))
+        entries = cls._read_frames(directory, meta)
+        if (directory / TRUTH_FILE).is_file():
+            cls._read_truth(directory / TRUTH_FILE, entries)
+        truth_labels = (directory / TRUTH_DIR).is_dir()
+        if truth_labels:
+            for entry in entries:
+                if not (directory / frame_file(TRUTH_DIR, entry.index)).is_file():
+                    raise RecordingError(f"{directory / frame_file(TRUTH_DIR, entry.index)} (frame {entry.index}, "
+                                         f"{FRAMES_FILE} line {entry.line}): missing; {TRUTH_DIR}/ needs one per frame")
+        return cls(directory, meta, entries, truth_labels)
+
+    @staticmethod
+    def _read_frames(directory: Path, meta: RecordingMeta) -> list[_FrameEntry]:
+        path = directory / FRAMES_FILE
+        if not path.is_file():
+            raise RecordingError(f"{path}: missing")
+        entries: list[_FrameEntry] = []
+        for number, data in _jsonl(path):
+            try:
+                missing = [key for key in ("index", "t", "depth", "joints") if key not in data]
+                if missing:
+                    raise ValueError(f"missing {missing}")
+                index = data["index"]
+                if isinstance(index, bool) or not isinstance(index, int) or index != len(entries):
+                    raise ValueError(f"index {index!r}, expected {len(entries)} (indices count up from 0, one a line)")
+                t = _number(data["t"], "t")
+                if entries and t < entries[-1].t:
+                    raise ValueError(f"t = {t} is before the previous frame's {entries[-1].t}")
+                joints = _vector(data["joints"], len(meta.joint_names), "joints (meta.json joint_names order)")
+                depth_file = _relative_file(directory, data["depth"], "depth")
+            except ValueError as e:
+                raise RecordingError(f"{path} line {number}: {e}") from None
+            entries.append(_FrameEntry(index, t, depth_file, number, joints, None))
+        if not entries:
+            raise RecordingError(f"{path}: has no frames")
+        return entries
+
+    @staticmethod
+    def _read_truth(path: Path, entries: list[_FrameEntry]) -> None:
+        count = 0
+        for number, data in _jsonl(path):
+            if count >= len(entries):
+                raise RecordingError(f"{path} line {number}: more lines than the {len(entries)} frames of {FRAMES_FILE}")
+            entry = entries[count]
+            try:
+                if data.get("index") != entry.index:
+                    raise ValueError(f"index {data.get('index')!r}, expected {entry.index} (one line per frame, in order)")
+                entry.truth_arms = _truth_arms(data.get("arms"), "arms")
+            except ValueError as e:
+                raise RecordingError(f"{path} line {number}: {e}") from None
+            count += 1
+        if count != len(entries):
+            raise RecordingError(f"{path}: {count} lines for the {len(entries)} frames of {FRAMES_FILE}")
+
+    def __len__(self) -> int:
+        return len(self._entries)
+
+    @property
+    def has_truth(self) -> bool:
+        """Whether the frames carry true distances (truth.jsonl)."""
+        return self._entries[0].truth_arms is not None
+
+    @property
+    def has_truth_labels(self) -> bool:
+        """Whether the frames carry true label images (truth/)."""
+        return self._truth_labels
+
+    def frame(self, i: int) -> FrameRecord:
+        """Frame `i`, its PNGs decoded now; RecordingError naming the file and line if one is bad."""
+        if not 0 <= i < len(self._entries):
+            raise IndexError(f"frame {i} out of range: the recording has {len(self._entries)} frames")
+        entry = self._entries[i]
+        shape = (self.meta.height, self.meta.width)
+        where = f"({FRAMES_FILE} line {entry.line})"
+        depth = read_png(self.directory / entry.depth_file, np.uint16, shape,
+                         f"{self.directory / entry.depth_file} {where}")
+        truth_labels = None
+        if self._truth_labels:
+            path = self.directory / frame_file(TRUTH_DIR, entry.index)
+            truth_labels = read_png(path, np.uint8, shape, f"{path} (frame {entry.index})")
+        return FrameRecord(entry.index, entry.t, depth, entry.joints.copy(), truth_labels, copy.deepcopy(entry.truth_arms))
+
+    def __iter__(self) -> Iterator[FrameRecord]:
+        return (self.frame(i) for i in range(len(self._entries)))

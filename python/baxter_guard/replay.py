@@ -1,0 +1,123 @@
+"""Replay a recording through the guard (DESIGN §4): results.jsonl, optionally the label images,
+and the effective configuration, written together into one output directory or not at all."""
+
+from __future__ import annotations
+
+import json
+import os
+import time
+from collections.abc import Callable, Iterator
+from pathlib import Path
+
+import numpy as np
+
+from .atomic import StagedDirectory, write_text_atomic
+from .camera import invert_transform
+from .config import GuardConfig, config_from_dict, dump_config
+from .guard import Guard
+from .recording import (META_FILE, FrameRecord, Recording, RecordingError, frame_file,
+                        write_png)
+from .result import ARMS, FrameResult
+from .robot import load_robot
+
+METHODS = ("proposed", "previous", "previous-large")
+RESULTS_FILE, CONFIG_FILE, LABELS_DIR = "results.jsonl", "config.toml", "labels"
+
+
+def method_config(config: GuardConfig, method: str) -> GuardConfig:
+    """`config` set to run `method`: the paper's ("proposed"), its ref. [15] ("previous"), or
+    ref. [15] with the ROI radius doubled ("previous-large", Table 1)."""
+    if method not in METHODS:
+        raise ValueError(f"unknown method {method!r}; choose one of {list(METHODS)}")
+    data = config.model_dump()
+    data["method"]["name"] = "proposed" if method == "proposed" else "previous"
+    if method == "previous-large":
+        data["roi"]["radius_m"] = 2 * config.roi.radius_m
+    return config_from_dict(data, source=f"method '{method}'")
+
+
+def recording_guard(recording: Recording, config: GuardConfig) -> Guard:
+    """A guard for `config`'s robot seeing through the recording's camera: its T_camera_base
+    (eq. 3) and intrinsics (eq. 1), with the depth range limits of `config.camera`. The guard's
+    `config` is the effective one, camera included."""
+    meta = recording.meta
+    if meta.robot != config.robot.name:
+        raise RecordingError(f"{recording.directory / META_FILE}: recorded robot is '{meta.robot}' but the "
+                             f"configuration's robot is '{config.robot.name}' (set [robot] name in the configuration)")
+    robot = load_robot(config.robot, config.skeleton.spacing_m)
+    try:
+        meta.joints_for(robot.joint_names, np.zeros(len(meta.joint_names)))
+    except ValueError as e:
+        raise RecordingError(f"{recording.directory / META_FILE}: {e} (robot '{config.robot.name}')") from None
+    effective = config.model_copy(update={"camera": meta.camera_config(config.camera)})
+    return Guard(effective, robot, T_camera_base=meta.T_camera_base)
+
+
+def iter_results(recording: Recording, guard: Guard) -> Iterator[tuple[FrameRecord, FrameResult]]:
+    """Every frame of the recording through `guard` (reset first), in order, in memory."""
+    guard.reset()
+    for record in recording:
+        joints = recording.meta.joints_for(guard.joint_names, record.joints)
+        yield record, guard.step(record.depth, joints, record.t)
+
+
+def _point_base(T_base_camera: np.ndarray, p_camera: np.ndarray | None) -> list[float] | None:
+    return None if p_camera is None else (T_base_camera[:3, :3] @ p_camera + T_base_camera[:3, 3]).tolist()
+
+
+def result_line(record: FrameRecord, result: FrameResult, T_base_camera: np.ndarray) -> dict:
+    """The results.jsonl object of one frame: filtered (eq. 13) and raw distances and the filtered
+    collision pair per arm, points in the base frame; nulls for an arm with no obstacle."""
+    arms = {}
+    for name in ARMS:
+        arm = result.arms[name]
+        arms[name] = {
+            "distance": arm.distance,
+            "distance_raw": arm.distance_raw,
+            "p_robot": _point_base(T_base_camera, arm.p_robot_camera),
+            "p_obstacle": _point_base(T_base_camera, arm.p_obstacle_camera),
+        }
+    timings_ms = {stage: float(ms) for stage, ms in result.timings_ms.items()}
+    return {"index": record.index, "t": record.t, "timings_ms": timings_ms, "arms": arms}
+
+
+def _replaceable_output(directory: Path) -> bool:
+    """An output directory may be replaced if it is empty or holds an earlier replay's results."""
+    return not any(directory.iterdir()) or (directory / RESULTS_FILE).is_file()
+
+
+def replay(
+    recording_dir: str | os.PathLike[str],
+    out_dir: str | os.PathLike[str],
+    config: GuardConfig,
+    method: str = "proposed",
+    labels: bool = False,
+    progress: Callable[[int, int], None] | None = None,
+) -> dict:
+    """Run `method` over every frame of the recording and write OUT/results.jsonl, OUT/config.toml
+    and, with `labels`, OUT/labels/NNNNNN.png. OUT appears only once every frame succeeded (an
+    earlier replay's OUT is replaced then); on an error OUT is left as it was. `progress(done,
+    total)` is called after each frame. Returns {frames, median_ms, fps, wall_s, method, output}:
+    median_ms is the core's own per-frame clock, fps what that median sustains."""
+    recording = Recording.open(recording_dir)
+    guard = recording_guard(recording, method_config(config, method))
+    T_base_camera = invert_transform(guard.T_camera_base)
+    lines: list[str] = []
+    totals_ms: list[float] = []
+    start = time.perf_counter()
+    with StagedDirectory(out_dir, _replaceable_output, "a replay output") as stage:
+        if labels:
+            (stage.path / LABELS_DIR).mkdir()
+        for record, result in iter_results(recording, guard):
+            line = result_line(record, result, T_base_camera)
+            lines.append(json.dumps(line, allow_nan=False))
+            totals_ms.append(line["timings_ms"]["total"])
+            if labels:
+                write_png(stage.path / frame_file(LABELS_DIR, record.index), result.labels)
+            if progress is not None:
+                progress(len(lines), len(recording))
+        write_text_atomic(stage.path / RESULTS_FILE, "\n".join(lines) + "\n")
+        write_text_atomic(stage.path / CONFIG_FILE, dump_config(guard.config))
+    median_ms = float(np.median(totals_ms))
+    return {"frames": len(lines), "median_ms": median_ms, "fps": 1000.0 / median_ms if median_ms > 0 else float("inf"),
+            "wall_s": time.perf_counter() - start, "method": method, "output": str(Path(out_dir))}
