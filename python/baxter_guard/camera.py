@@ -35,9 +35,10 @@ def invert_transform(T: np.ndarray) -> np.ndarray:
 
 
 def default_T_camera_base() -> np.ndarray:
-    """The simulator's eye-to-hand Kinect: about 2 m in front of Baxter, 1.4 m high over the
-    pedestal's floor (base z = 0 is the torso joint, ~0.93 m above the floor), looking at the torso."""
-    return look_at(eye_base=np.array([2.0, 0.0, 0.47]), target_base=np.array([0.3, 0.0, 0.15]))
+    """The simulator's eye-to-hand Kinect: 2.3 m in front of Baxter's torso, 1.5 m high over the
+    pedestal's floor (base z = 0 is the torso joint, ~0.93 m above the floor), looking at the
+    torso. Far enough that both arms and a hand reaching for them stay in the 62° field of view."""
+    return look_at(eye_base=np.array([2.5, 0.0, 0.55]), target_base=np.array([0.25, 0.0, 0.15]))
 
 
 def project(points_camera: np.ndarray, camera: CameraConfig) -> np.ndarray:

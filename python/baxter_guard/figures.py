@@ -20,7 +20,7 @@ LABEL_COLOURS = {
 LABEL_NAMES = {LABEL_ROBOT: "robot", LABEL_OBSTACLE: "obstacle", LABEL_OBJECT: "object", LABEL_OTHER: "other ROI"}
 
 
-def _pyplot():
+def pyplot():
     import matplotlib
 
     matplotlib.use("Agg")
@@ -29,7 +29,7 @@ def _pyplot():
     return plt
 
 
-def _save(fig, path: Path) -> Path:
+def save_figure(fig, path: Path) -> Path:
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
     tmp = path.with_name(f".{path.stem}.{os.getpid()}.tmp.png")
@@ -55,7 +55,7 @@ def overlay(depth: np.ndarray, labels: np.ndarray, alpha: float = 0.6) -> np.nda
 def segmentation_figure(path: Path, depth: np.ndarray, truth_labels: np.ndarray | None,
                         labels_by_method: dict[str, np.ndarray], title: str) -> Path:
     """One panel per method (plus the truth when known) of the same frame."""
-    plt = _pyplot()
+    plt = pyplot()
     panels = ([("truth", truth_labels)] if truth_labels is not None else []) + list(labels_by_method.items())
     fig, axes = plt.subplots(1, len(panels), figsize=(4.2 * len(panels), 3.6), squeeze=False)
     for ax, (name, labels) in zip(axes[0], panels):
@@ -67,7 +67,7 @@ def segmentation_figure(path: Path, depth: np.ndarray, truth_labels: np.ndarray 
     fig.suptitle(title, fontsize=11)
     fig.subplots_adjust(bottom=0.1)
     try:
-        return _save(fig, path)
+        return save_figure(fig, path)
     finally:
         plt.close(fig)
 
@@ -76,7 +76,7 @@ def distance_figure(path: Path, t: np.ndarray, truth: dict[str, list], reported:
                     obstacle_radius_m: float, start_distance_m: float, critical_distance_m: float, title: str) -> Path:
     """Per arm: the true distance and each method's reported (filtered) distance over time, with
     d_obs (detection range), d_o (avoidance starts) and d_c (critical). None is drawn as a gap."""
-    plt = _pyplot()
+    plt = pyplot()
     fig, axes = plt.subplots(1, 2, figsize=(11, 3.6), sharey=True)
     as_array = lambda values: np.array([np.nan if v is None else v for v in values], dtype=float)  # noqa: E731
     for ax, arm in zip(axes, ARMS):
@@ -94,14 +94,14 @@ def distance_figure(path: Path, t: np.ndarray, truth: dict[str, list], reported:
     axes[0].legend(fontsize=8, loc="upper left")
     fig.suptitle(title, fontsize=11)
     try:
-        return _save(fig, path)
+        return save_figure(fig, path)
     finally:
         plt.close(fig)
 
 
 def summary_figure(path: Path, methods: dict[str, dict]) -> Path:
     """Bars of detection accuracy and robot IoU per method (the Table 1 analogue at a glance)."""
-    plt = _pyplot()
+    plt = pyplot()
     names = list(methods)
     fig, axes = plt.subplots(1, 2, figsize=(9, 3.2))
     for ax, key, label in ((axes[0], "detection_accuracy", "detection accuracy"), (axes[1], "robot_iou", "robot IoU in the ROI")):
@@ -112,6 +112,6 @@ def summary_figure(path: Path, methods: dict[str, dict]) -> Path:
         ax.set_title(label, fontsize=10)
         ax.tick_params(axis="x", labelsize=8)
     try:
-        return _save(fig, path)
+        return save_figure(fig, path)
     finally:
         plt.close(fig)

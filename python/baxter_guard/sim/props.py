@@ -1,0 +1,101 @@
+"""Scene objects that are not in the URDF (issue 4, part 3): a human hand and forearm, a table, a
+wall, a box to operate, and a sleeve over part of an arm (the paper's clothing experiment, §5.1).
+
+Every prop is a trimesh primitive built once in its own frame and placed by T_base_body, wrapped
+in a `Body` whose kind is its ground-truth label (DESIGN §4); moving a prop only changes its pose,
+so the renderer and the ground truth reuse their acceleration structures."""
+
+from __future__ import annotations
+
+import numpy as np
+import trimesh
+
+from baxter_guard.result import LABEL_OBJECT, LABEL_OBSTACLE, LABEL_OTHER, LABEL_ROBOT
+from baxter_guard.sim.meshes import Body
+
+PALM_RADIUS_M = 0.045
+HUMAN_FOREARM_RADIUS_M = 0.035
+HUMAN_FOREARM_LENGTH_M = 0.28
+
+
+def unit(v) -> np.ndarray:
+    v = np.asarray(v, dtype=float)
+    n = float(np.linalg.norm(v))
+    if n < 1e-12:
+        raise ValueError(f"direction {v.tolist()} has no length")
+    return v / n
+
+
+def pose(R: np.ndarray | None = None, t=(0.0, 0.0, 0.0)) -> np.ndarray:
+    T = np.eye(4)
+    if R is not None:
+        T[:3, :3] = R
+    T[:3, 3] = t
+    return T
+
+
+def rotation_taking_x_to(direction) -> np.ndarray:
+    return trimesh.geometry.align_vectors([1.0, 0.0, 0.0], unit(direction))[:3, :3]
+
+
+def capsule_along_x(start_x: float, end_x: float, radius_m: float) -> trimesh.Trimesh:
+    """A capsule on the x axis whose sphere centres are at start_x and end_x."""
+    T = pose(rotation_taking_x_to([0, 0, 1]).T, (0.5 * (start_x + end_x), 0.0, 0.0))  # the capsule's z onto x
+    return trimesh.creation.capsule(height=end_x - start_x, radius=radius_m, count=[24, 24], transform=T)
+
+
+class HumanHand:
+    """A palm (sphere of PALM_RADIUS_M) and the human forearm behind it. In its own frame the palm
+    is at the origin and the forearm runs along +x; `bodies` points +x away from what it reaches for."""
+
+    def __init__(self, name: str = "hand"):
+        self.name = name
+        self._palm = trimesh.creation.icosphere(subdivisions=3, radius=PALM_RADIUS_M)
+        self._forearm = capsule_along_x(PALM_RADIUS_M, PALM_RADIUS_M + HUMAN_FOREARM_LENGTH_M, HUMAN_FOREARM_RADIUS_M)
+
+    def bodies(self, palm_centre_base, forearm_direction_base) -> list[Body]:
+        T_base_hand = pose(rotation_taking_x_to(forearm_direction_base), palm_centre_base)
+        return [Body(f"{self.name}_palm", LABEL_OBSTACLE, self._palm, T_base_body=T_base_hand),
+                Body(f"{self.name}_forearm", LABEL_OBSTACLE, self._forearm, T_base_body=T_base_hand)]
+
+
+def box(name: str, kind: int, extents_m, T_base_box: np.ndarray) -> Body:
+    return Body(name, kind, trimesh.creation.box(extents=extents_m), T_base_body=T_base_box)
+
+
+def table(top_z_m: float = -0.55, x_range_m=(0.45, 1.25), y_range_m=(-0.9, 0.9), thickness_m: float = 0.04) -> Body:
+    """A table in front of the robot, below the grippers' reach in the scenes."""
+    centre = (0.5 * sum(x_range_m), 0.5 * sum(y_range_m), top_z_m - 0.5 * thickness_m)
+    extents = (x_range_m[1] - x_range_m[0], y_range_m[1] - y_range_m[0], thickness_m)
+    return box("table", LABEL_OTHER, extents, pose(t=centre))
+
+
+def wall(x_m: float = -1.0, width_m: float = 6.0, height_m: float = 4.0) -> Body:
+    """A wall behind the robot, facing it (+x)."""
+    return box("wall", LABEL_OTHER, (0.1, width_m, height_m), pose(t=(x_m - 0.05, 0.0, 0.0)))
+
+
+class HeldBox:
+    """The object to operate: a box between the gripper's fingers, `depth_m` along the gripper's
+    approach axis (z) from its frame, aligned with it."""
+
+    def __init__(self, extents_m=(0.06, 0.06, 0.10), depth_m: float = 0.05):
+        self._mesh = trimesh.creation.box(extents=extents_m, transform=pose(t=(0.0, 0.0, depth_m)))
+
+    def body(self, T_base_gripper: np.ndarray) -> Body:
+        return Body("held_box", LABEL_OBJECT, self._mesh, T_base_body=T_base_gripper)
+
+
+class Sleeve:
+    """Clothing over an arm link: a capsule around the link's axis, thicker than the link. Built
+    in the link's frame, it moves with the link; its kind is robot (on the robot, not in the URDF)."""
+
+    def __init__(self, start_link: np.ndarray, end_link: np.ndarray, radius_m: float, link: str, arm: int):
+        start_link, end_link = np.asarray(start_link, float), np.asarray(end_link, float)
+        length = float(np.linalg.norm(end_link - start_link))
+        T_link_sleeve = pose(rotation_taking_x_to(end_link - start_link), start_link)
+        self._mesh = capsule_along_x(0.0, length, radius_m).apply_transform(T_link_sleeve)
+        self.link, self.arm, self.radius_m = link, arm, radius_m
+
+    def body(self, T_base_link: np.ndarray) -> Body:
+        return Body("sleeve", LABEL_ROBOT, self._mesh, T_base_body=T_base_link, link=self.link, arm=self.arm)

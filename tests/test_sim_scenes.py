@@ -1,0 +1,135 @@
+"""The simulator's scenes and ground truth: gaps as scripted, background props out of reach,
+true distances against an independent brute-force computation, and simulate → replay."""
+
+from __future__ import annotations
+
+import json
+
+import numpy as np
+import pytest
+import trimesh
+from scipy.spatial import cKDTree
+
+from baxter_guard.config import GuardConfig
+from baxter_guard.recording import Recording
+from baxter_guard.replay import replay
+from baxter_guard.result import LABEL_OBJECT, LABEL_OBSTACLE, LABEL_OTHER, LABEL_ROBOT
+from baxter_guard.sim.kinect import KinectModel
+from baxter_guard.sim.raycast import PreparedScene
+from baxter_guard.sim.scenes import SCENES, build_scene
+from baxter_guard.sim.simulate import simulate
+from baxter_guard.sim.truth import frame_truth
+from baxter_guard.sim.world import LEFT, RIGHT, World
+
+from triangle_distance import point_mesh_distance
+
+
+@pytest.fixture(scope="module")
+def world(baxter) -> World:
+    return World.create(baxter)
+
+
+@pytest.fixture(scope="module")
+def scenes(world):
+    return {name: build_scene(name, world) for name in SCENES}
+
+
+def test_unknown_scene_names_the_known_ones(world):
+    with pytest.raises(ValueError, match="hand_passing"):
+        build_scene("nope", world)
+
+
+@pytest.mark.parametrize("name", ["hand_approach_forearm", "hand_near_elbow", "hand_occluding", "box_in_gripper_hand_left"])
+def test_hands_stop_at_the_scripted_gap(scenes, world, name):
+    scene = scenes[name]
+    start, end = scene.state(0.0), scene.state(1.0)
+    palm_end = next(b for b in end.props if b.name == "hand_palm").T_base_body[:3, 3]
+    palm_start = next(b for b in start.props if b.name == "hand_palm").T_base_body[:3, 3]
+    assert world.palm_gap(palm_end, LEFT, end.q) == pytest.approx(scene.gap_m, abs=1e-3)
+    assert world.palm_gap(palm_start, LEFT, start.q) > scene.gap_m + 0.25
+
+
+def test_passing_hand_never_comes_nearer_than_045(scenes, world):
+    scene = scenes["hand_passing"]
+    gaps = [world.palm_gap(next(b for b in scene.state(p).props if b.name == "hand_palm").T_base_body[:3, 3], LEFT, scene.q_ready)
+            for p in np.linspace(0, 1, 41)]
+    assert min(gaps) == pytest.approx(0.45, abs=0.01)
+    assert min(gaps) >= 0.45 - 1e-3
+
+
+@pytest.mark.parametrize("name", sorted(SCENES))
+def test_background_props_are_beyond_the_obstacle_radius(scenes, world, name):
+    """Table and wall are 'other' in the truth, so no arm may come within d_obs of them."""
+    scene = scenes[name]
+    for phase in (0.0, 0.25, 0.5, 0.75, 1.0):
+        state = scene.state(phase)
+        bodies = world.meshes.bodies(state.q) + state.props
+        for prop in (b for b in state.props if b.kind == LABEL_OTHER):
+            samples, _ = trimesh.sample.sample_surface_even(prop.mesh_base, 4000, seed=1)
+            for arm in (LEFT, RIGHT):
+                assert world.surfaces.distance(bodies, arm, samples).distance > 0.32, (name, prop.name, phase)
+
+
+def test_true_distance_matches_brute_force(scenes, world):
+    scene = scenes["hand_near_elbow"]
+    state = scene.state(1.0)
+    bodies = world.meshes.bodies(state.q) + state.props
+    depth, hits = KinectModel.ideal().render(PreparedScene(bodies, world.T_camera_base), GuardConfig().camera,
+                                             np.random.default_rng(0))
+    labels, arms = frame_truth(world.surfaces, hits, bodies, depth, world.T_camera_base)
+    assert {LABEL_ROBOT, LABEL_OBSTACLE, LABEL_OTHER} <= set(np.unique(labels))
+    left = arms["left"]
+    # Only visible points count, so the truth is at least the scripted gap, and here not much more.
+    assert scene.gap_m - 1e-3 <= left.distance <= scene.gap_m + 0.03
+    # Independent: all left-arm triangles by brute force, for the obstacle points nearest the arm's vertices.
+    arm_meshes = [b.mesh_base for b in bodies if b.kind == LABEL_ROBOT and b.arm == LEFT]
+    mesh = trimesh.util.concatenate(arm_meshes)
+    R, t = world.T_camera_base[:3, :3], world.T_camera_base[:3, 3]
+    obstacle = (hits.point_camera[(labels == LABEL_OBSTACLE)] - t) @ R
+    near_vertex, _ = cKDTree(mesh.vertices).query(obstacle)
+    candidates = obstacle[np.argsort(near_vertex)[:25]]
+    brute = min(point_mesh_distance(p, mesh.vertices, mesh.faces)[0] for p in candidates)
+    assert left.distance == pytest.approx(brute, abs=1e-6)
+    assert point_mesh_distance(left.p_robot_base, mesh.vertices, mesh.faces)[0] < 1e-6  # on the surface
+    assert np.linalg.norm(left.p_robot_base - left.p_obstacle_base) == pytest.approx(left.distance, abs=1e-6)
+
+
+def test_held_box_is_the_object_and_not_an_obstacle_of_the_right_arm(scenes, world):
+    state = scenes["box_in_gripper_hand_left"].state(1.0)
+    bodies = world.meshes.bodies(state.q) + state.props
+    depth, hits = KinectModel.ideal().render(PreparedScene(bodies, world.T_camera_base), GuardConfig().camera,
+                                             np.random.default_rng(0))
+    labels, arms = frame_truth(world.surfaces, hits, bodies, depth, world.T_camera_base)
+    assert np.count_nonzero(labels == LABEL_OBJECT) > 100
+    assert arms["right"].distance > 0.3  # the hand is at the left arm
+
+
+def test_sleeve_is_robot_and_moves_with_the_forearm(scenes, world):
+    scene = scenes["sleeve_left_arm"]
+    for phase in (0.0, 0.25):
+        state = scene.state(phase)
+        sleeve = next(b for b in state.props if b.name == "sleeve")
+        assert sleeve.kind == LABEL_ROBOT and sleeve.arm == LEFT
+        axis_start = world.link_origin("left_upper_forearm", state.q)
+        axis_end = world.link_origin("left_lower_forearm", state.q)
+        # Every sleeve vertex is radius from the forearm's axis (or from its end points, on the caps).
+        v = sleeve.mesh_base.vertices
+        s = np.clip((v - axis_start) @ (axis_end - axis_start) / np.sum((axis_end - axis_start) ** 2), 0, 1)
+        radial = np.linalg.norm(v - (axis_start + s[:, None] * (axis_end - axis_start)), axis=1)
+        assert radial == pytest.approx(np.full_like(radial, scene.sleeve.radius_m), abs=2e-3)
+
+
+def test_simulate_then_replay(tmp_path, world):
+    recording_dir = simulate(world, "hand_approach_forearm", tmp_path / "rec", GuardConfig().camera, frames=3, seed=4)
+    recording = Recording.open(recording_dir)
+    assert len(recording) == 3 and recording.has_truth and recording.has_truth_labels
+    frames = list(recording)
+    assert [f.t for f in frames] == pytest.approx([0, 1 / 30, 2 / 30])
+    assert all(f.depth.dtype == np.uint16 and (f.depth > 0).mean() > 0.5 for f in frames)
+    assert frames[0].truth_arms["left"]["distance"] > 0.3  # the hand starts far
+    again = simulate(world, "hand_approach_forearm", tmp_path / "rec2", GuardConfig().camera, frames=3, seed=4)
+    assert all(np.array_equal(a.depth, b.depth) for a, b in zip(frames, Recording.open(again)))
+    summary = replay(recording_dir, tmp_path / "out", GuardConfig(), labels=True)
+    lines = (tmp_path / "out" / "results.jsonl").read_text().splitlines()
+    assert summary["frames"] == 3 and len(lines) == 3
+    assert set(json.loads(lines[0])["arms"]) == {"left", "right"}
