@@ -104,19 +104,18 @@ def test_held_box_is_the_object_and_not_an_obstacle_of_the_right_arm(scenes, wor
     assert arms["right"].distance > 0.3  # the hand is at the left arm
 
 
-def test_sleeve_is_robot_and_moves_with_the_forearm(scenes, world):
+def test_sleeve_is_robot_covers_the_forearm_and_moves_with_it(scenes, world):
     scene = scenes["sleeve_left_arm"]
     for phase in (0.0, 0.25):
         state = scene.state(phase)
         sleeve = next(b for b in state.props if b.name == "sleeve")
         assert sleeve.kind == LABEL_ROBOT and sleeve.arm == LEFT
-        axis_start = world.link_origin("left_upper_forearm", state.q)
-        axis_end = world.link_origin("left_lower_forearm", state.q)
-        # Every sleeve vertex is radius from the forearm's axis (or from its end points, on the caps).
-        v = sleeve.mesh_base.vertices
-        s = np.clip((v - axis_start) @ (axis_end - axis_start) / np.sum((axis_end - axis_start) ** 2), 0, 1)
-        radial = np.linalg.norm(v - (axis_start + s[:, None] * (axis_end - axis_start)), axis=1)
-        assert radial == pytest.approx(np.full_like(radial, scene.sleeve.radius_m), abs=2e-3)
+        forearm = [b for b in world.meshes.bodies(state.q) if b.link == "left_upper_forearm"]
+        # The forearm is inside the sleeve, and the sleeve's surface stands (almost) the cloth's thickness off it.
+        assert sleeve.mesh_base.contains(np.vstack([b.mesh_base.vertices for b in forearm])[::25]).all()
+        samples, _ = trimesh.sample.sample_surface_even(sleeve.mesh_base, 3000, seed=2)
+        # (vertex-normal growth is the full thickness at vertices, less on faces between sharp edges)
+        assert world.surfaces.distance(forearm, LEFT, samples).distance > 0.8 * scene.thickness_m
 
 
 def test_simulate_then_replay(tmp_path, world):

@@ -23,6 +23,19 @@ chains:
     points:
       - {frame: base, offset: [0.0, -0.36, -0.86]}
       - {frame: base, offset: [0.0, 0.36, -0.86]}
+  - name: pedestal_base_ring  # the base plate under the column, z -0.8..-0.65
+    arm: body
+    points:
+      - {frame: base, offset: [0.22, 0.30, -0.75]}
+      - {frame: base, offset: [-0.45, 0.30, -0.75]}
+      - {frame: base, offset: [-0.45, -0.30, -0.75]}
+      - {frame: base, offset: [0.22, -0.30, -0.75]}
+      - {frame: base, offset: [0.22, 0.30, -0.75]}
+  - name: torso_bottom_front  # below the torso joint, x 0..0.2, y +-0.18
+    arm: body
+    points:
+      - {frame: base, offset: [0.10, -0.16, -0.20]}
+      - {frame: base, offset: [0.10, 0.16, -0.20]}
   - name: torso_front
     arm: body
     points:

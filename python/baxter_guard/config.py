@@ -62,7 +62,10 @@ class SuperpixelConfig(_Section):
 
 
 class SelfIdentificationConfig(_Section):
-    robot_threshold_m: float = Field(0.05, gt=0, le=1.0, description="d_TH: a superpixel with a point this near the skeleton is robot (eq. 9)")
+    robot_threshold_m: float = Field(
+        0.08, gt=0, le=1.0,
+        description="d_TH: a superpixel with a point this near the skeleton is robot (eq. 9); Remark 5's rule "
+        "(just above every robot superpixel's nearest point) on the simulated Baxter gives 0.075 m")
 
 
 class SphereModelConfig(_Section):
@@ -106,7 +109,10 @@ class MethodConfig(_Section):
     """Which self-identification runs: the paper's ('proposed') or its ref. [15] ('previous')."""
 
     name: Literal["proposed", "previous"] = "proposed"
-    previous_radius_m: float = Field(0.15, gt=0, le=1.0, description="previous method: ROI points this near the skeleton are robot")
+    previous_radius_m: float = Field(
+        0.165, gt=0, le=1.0,
+        description="previous method: ROI points this near the skeleton are robot; the paper's rule (§5: as small as "
+        "possible while no robot point is an obstacle) measured on the simulated Baxter at the ready pose")
     stages: Literal["core", "pcl_primitives"] = Field(
         "core",
         description="who runs the ROI and superpixel stages: 'core', or the 'pcl_primitives' baseline "

@@ -1,65 +1,73 @@
-"""The embedded demo. For now it shows the foundation: Baxter's skeleton from KDL forward
-kinematics, placed in the simulated Kinect's image, with Pinocchio cross-checking the FK."""
+"""`baxter-guard demo`, the README's main command: the closed-loop scenarios of the paper's §5.3
+on the embedded simulator (real Baxter meshes, Kinect v1 model), written to an output folder:
+summary.json, config.toml, and per scenario a plot and an animation.
+
+Scenarios are independent, so they run in parallel worker processes (one per core, at most one
+per scenario); each worker reports its steps through a queue for the progress display."""
 
 from __future__ import annotations
 
+import os
+import queue
+from collections.abc import Callable
+from concurrent.futures import ProcessPoolExecutor
+from multiprocessing import Manager
 from pathlib import Path
 
-import numpy as np
-
 from .atomic import write_json_atomic, write_text_atomic
-from .camera import default_T_camera_base, project
-from .config import GuardConfig, dump_config
-from .poses import baxter_ready
-from .robot import load_robot
+from .config import GuardConfig, config_from_dict, dump_config
 
 
-def run_skeleton_demo(config: GuardConfig, out_dir: Path) -> dict:
-    """Compute the skeleton at the ready pose, check KDL against Pinocchio, and write
-    summary.json, config.toml and skeleton.png into `out_dir`. Returns the summary."""
-    import matplotlib
+def _run_scenario(name: str, config_data: dict, out_dir: Path, updates) -> dict:
+    """One scenario in a worker: the closed loop, its plot and animation; returns its summary."""
+    from .closed_loop import SCENARIOS, ClosedLoop
+    from .closed_loop.figures import animation, loop_figure
+    from .closed_loop.loop import summarise
+    from .robot import load_robot
+    from .sim.world import World
 
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
+    config = config_from_dict(config_data)
+    world = World.create(load_robot(config.robot, config.skeleton.spacing_m))
+    loop = ClosedLoop(world, config, SCENARIOS[name], config.camera, with_wall=False)
+    updates.put((name, "start", int(round(SCENARIOS[name].duration_s / loop.dt))))
+    run = loop.run(on_step=lambda step: updates.put((name, "step", step)))
+    loop_figure(out_dir / f"{name}.png", run, config)
+    animation(out_dir / f"{name}.gif", run, config.camera, frame_ms=1000 * loop.dt * loop.keep_every)
+    return summarise(run, config)
 
-    robot = load_robot(config.robot, config.skeleton.spacing_m)
-    q = baxter_ready(robot.joint_names)
-    T_camera_base = default_T_camera_base()
-    skeleton = robot.skeleton.compute(q, T_camera_base)
 
-    q_pin = robot.pinocchio.q_from(robot.joint_names, q)
-    fk_error = max(
-        float(np.abs(robot.kinematics.frame_pose(f, q) - robot.pinocchio.frame_pose(f, q_pin)).max())
-        for f in ("left_gripper", "right_gripper", "left_lower_elbow", "right_lower_elbow")
-    )
+def run_demo(config: GuardConfig, out_dir: Path, scenarios: list[str] | None = None,
+             on_start: Callable[[str, int], None] | None = None,
+             on_step: Callable[[str, object], None] | None = None, workers: int | None = None) -> dict:
+    """Run `scenarios` (default: all) and write the outputs; returns summary.json's content.
+    `on_start(name, steps)` and `on_step(name, step)` report progress (in this process)."""
+    from .closed_loop import SCENARIOS
 
-    pixels = project(skeleton.points_camera, config.camera)
-    fig, ax = plt.subplots(figsize=(6.4, 4.8), dpi=100)
-    colours = np.array(["0.3", "tab:blue", "tab:red"])[skeleton.point_arm]
-    ax.scatter(pixels[:, 0], pixels[:, 1], c=colours, s=np.where(skeleton.point_movable, 14, 6))
-    ee = project(skeleton.end_effectors_camera, config.camera)
-    ax.scatter(ee[:, 0], ee[:, 1], marker="x", s=80, c=["tab:blue", "tab:red"], label="end-effectors (eq. 11)")
-    ax.set_xlim(0, config.camera.width)
-    ax.set_ylim(config.camera.height, 0)
-    ax.set_aspect("equal")
-    ax.set_title(f"Baxter skeleton in the Kinect image: {len(pixels)} points x_k (eq. 5)")
-    ax.legend(loc="lower right", fontsize=8)
+    names = scenarios or list(SCENARIOS)
+    unknown = [n for n in names if n not in SCENARIOS]
+    if unknown:
+        raise ValueError(f"unknown scenario(s) {', '.join(unknown)}; known: {', '.join(SCENARIOS)}")
+    out_dir = Path(out_dir)
     out_dir.mkdir(parents=True, exist_ok=True)
-    tmp = out_dir / ".skeleton.png.tmp.png"
-    fig.savefig(tmp)
-    plt.close(fig)
-    tmp.replace(out_dir / "skeleton.png")
-
+    workers = workers or max(1, min(len(names), os.cpu_count() or 1))
+    config_data = config.model_dump(mode="json")
+    with Manager() as manager, ProcessPoolExecutor(max_workers=workers) as pool:
+        updates = manager.Queue()
+        futures = {name: pool.submit(_run_scenario, name, config_data, out_dir, updates) for name in names}
+        while not all(f.done() for f in futures.values()) or not updates.empty():
+            try:
+                name, kind, value = updates.get(timeout=0.2)
+            except queue.Empty:
+                continue
+            if kind == "start" and on_start:
+                on_start(name, value)
+            elif kind == "step" and on_step:
+                on_step(name, value)
+        results = {name: f.result() for name, f in futures.items()}  # re-raises a worker's error
     summary = {
-        "robot": robot.name,
-        "urdf": str(robot.urdf_path),
-        "joints": len(robot.joint_names),
-        "skeleton_segments": len(skeleton.segment_names),
-        "skeleton_points": int(len(skeleton.points_camera)),
-        "movable_points": {"left": int(((skeleton.point_arm == 1) & skeleton.point_movable).sum()),
-                           "right": int(((skeleton.point_arm == 2) & skeleton.point_movable).sum())},
-        "kdl_vs_pinocchio_max_abs_error": fk_error,
-        "T_camera_base": T_camera_base.tolist(),
+        "scenarios": results,
+        "thresholds": {"d_o": config.avoidance.start_distance_m, "d_c": config.avoidance.critical_distance_m,
+                       "d_obs": config.obstacles.obstacle_radius_m},
     }
     write_json_atomic(out_dir / "summary.json", summary)
     write_text_atomic(out_dir / "config.toml", dump_config(config))

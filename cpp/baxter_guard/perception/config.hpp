@@ -27,14 +27,14 @@ struct PipelineConfig {
   int superpixels = 30;              // k_s (eq. 8)
   int kmeans_max_iterations = 10;
   double kmeans_tolerance_m = 1e-4;
-  double robot_threshold_m = 0.05;   // d_TH (eq. 9)
+  double robot_threshold_m = 0.08;   // d_TH (eq. 9), by Remark 5's rule on Baxter
   double sphere_filter = 0.9;        // k_fr (eq. 10)
   int sphere_min_points = 20;        // T_k
   double sphere_initial_radius_m = 0.0;
   double object_radius_m = 0.3;      // d_pd (eq. 11)
   double obstacle_radius_m = 0.3;    // d_obs (eq. 12)
   double collision_filter = 0.7;     // k_fo (eq. 13)
-  double previous_radius_m = 0.15;   // ref. [15]: ROI points this near the skeleton are robot
+  double previous_radius_m = 0.165;  // ref. [15]: ROI points this near the skeleton are robot
 };
 
 /// Throws std::invalid_argument naming the first out-of-range value.

@@ -1,35 +1,71 @@
-"""`baxter-guard demo`: the embedded demo on the built-in simulator (no hardware needed)."""
+"""`baxter-guard demo`: the closed-loop scenarios on the built-in simulator (no hardware needed)."""
 
 from __future__ import annotations
 
 from pathlib import Path
+from typing import Annotated, Optional
 
 import typer
+from rich.table import Table
 
 from baxter_guard.cli.app import app, console, fail
+from baxter_guard.cli.simulate import frame_progress
 from baxter_guard.config import ConfigError, load_config
 from baxter_guard.robot import RobotFilesError
 
 
+def _metres(value: float | None) -> str:
+    return "n/a" if value is None else f"{value:.3f}"
+
+
+def summary_table(summary: dict) -> Table:
+    table = Table(title="closed-loop scenarios")
+    for column in ("scenario", "method", "expect", "met", "min true d (m)", "max EE error (mm)", "restore (s)",
+                   "detection", "perception fps"):
+        table.add_column(column, justify="left" if column in ("scenario", "method", "expect") else "right")
+    for name, s in summary["scenarios"].items():
+        table.add_row(name, s["method"], s["expect"], "yes" if s["expectation_met"] else "[red]no[/]",
+                      _metres(s["min_true_distance_m"]), f"{1000 * s['max_end_effector_error_m']:.1f}",
+                      _metres(s["restore_time_s"]), f"{100 * s['detection_accuracy']:.0f} %", f"{s['perception_fps']:.0f}")
+    return table
+
+
 @app.command()
 def demo(
-    output: Path = typer.Option(Path("demo-output"), "--output", "-o", help="Folder for the summary, figures and config."),
-    config: Path = typer.Option(None, "--config", "-c", help="TOML or YAML configuration file."),
+    output: Annotated[Path, typer.Option("--output", "-o", help="Folder for summary.json, plots, animations and config.")] = Path("demo-output"),
+    scenarios: Annotated[Optional[list[str]], typer.Option("--scenario", "-s", help="Scenario to run (repeatable; default: all).")] = None,
+    config: Annotated[Optional[Path], typer.Option("--config", "-c", help="TOML or YAML configuration file.")] = None,
 ) -> None:
-    """Run the embedded demo and write its outputs.
+    """Run the closed-loop avoidance scenarios on the simulator: a hand rushing at the left arm, one
+    passing by, one coming and leaving, and the rush seen by the previous method.
+
+    Prints a status line per simulated second and writes OUT/summary.json, OUT/<scenario>.png,
+    OUT/<scenario>.gif and OUT/config.toml.
 
     Example: baxter-guard demo -o demo-output
     """
-    from baxter_guard.demo import run_skeleton_demo
+    from baxter_guard.demo import run_demo
 
     try:
         effective = load_config(config)
-        with console.status("loading Baxter (KDL + Pinocchio) and computing the skeleton ..."):
-            summary = run_skeleton_demo(effective, output)
-    except (ConfigError, RobotFilesError, ValueError) as e:
+    except ConfigError as e:
         raise fail(str(e)) from None
-    console.print(
-        f"Baxter: {summary['joints']} joints, skeleton of {summary['skeleton_segments']} segments and "
-        f"{summary['skeleton_points']} points; KDL vs Pinocchio FK max error {summary['kdl_vs_pinocchio_max_abs_error']:.1e}"
-    )
+    with frame_progress() as bar:
+        tasks: dict[str, int] = {}
+
+        def on_start(name: str, steps: int) -> None:
+            tasks[name] = bar.add_task(name, total=steps)
+
+        def on_step(name: str, step) -> None:
+            bar.advance(tasks[name])
+            if abs(step.t - round(step.t)) < 1e-6:  # a status line per simulated second
+                d, truth = step.reported["left"], step.true_distance["left"]
+                bar.console.print(f"  {name} t={step.t:4.1f} s  left: perceived {_metres(d)} m, true {_metres(truth)} m, "
+                                  f"EE error {1000 * step.ee_error['left']:.1f} mm, avoiding: {step.avoiding['left']}")
+
+        try:
+            summary = run_demo(effective, output, scenarios, on_start, on_step)
+        except (RobotFilesError, ValueError) as e:
+            raise fail(str(e)) from None
+    console.print(summary_table(summary))
     console.print(f"outputs written to [bold]{output.resolve()}[/]")

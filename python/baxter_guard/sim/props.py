@@ -87,15 +87,14 @@ class HeldBox:
 
 
 class Sleeve:
-    """Clothing over an arm link: a capsule around the link's axis, thicker than the link. Built
-    in the link's frame, it moves with the link; its kind is robot (on the robot, not in the URDF)."""
+    """Clothing over an arm link: the link's convex hull grown by `thickness_m` along its vertex
+    normals (cloth drapes over the link's hollows and stands off its surface). Built in the link's
+    frame, it moves with the link; its kind is robot (on the robot, though not in the URDF)."""
 
-    def __init__(self, start_link: np.ndarray, end_link: np.ndarray, radius_m: float, link: str, arm: int):
-        start_link, end_link = np.asarray(start_link, float), np.asarray(end_link, float)
-        length = float(np.linalg.norm(end_link - start_link))
-        T_link_sleeve = pose(rotation_taking_x_to(end_link - start_link), start_link)
-        self._mesh = capsule_along_x(0.0, length, radius_m).apply_transform(T_link_sleeve)
-        self.link, self.arm, self.radius_m = link, arm, radius_m
+    def __init__(self, link_mesh: trimesh.Trimesh, thickness_m: float, link: str, arm: int):
+        hull = link_mesh.convex_hull
+        self._mesh = trimesh.Trimesh(hull.vertices + thickness_m * hull.vertex_normals, hull.faces)
+        self.link, self.arm, self.thickness_m = link, arm, thickness_m
 
     def body(self, T_base_link: np.ndarray) -> Body:
         return Body("sleeve", LABEL_ROBOT, self._mesh, T_base_body=T_base_link, link=self.link, arm=self.arm)

@@ -8,6 +8,7 @@ from abc import ABC, abstractmethod
 from dataclasses import dataclass
 
 import numpy as np
+import trimesh
 
 from baxter_guard.sim import props
 from baxter_guard.sim.meshes import Body
@@ -133,24 +134,15 @@ class HandPassing(Scene):
 
 class SleeveLeftArm(Scene):
     name = "sleeve_left_arm"
-    description = "a sleeve (not in the URDF) over the left forearm while the arm moves; no obstacle"
-    thickness_m = 0.025
+    description = "a sleeve (not in the URDF, 1.5 cm over the link's hull) on the left forearm while the arm moves; no obstacle"
+    thickness_m = 0.015
     link = "left_upper_forearm"  # the forearm, from joint w0 to joint w1
 
     def __init__(self, world: World):
         super().__init__(world)
-        # In the forearm link's frame: its axis runs to the next link's origin; the sleeve's radius is
-        # the link mesh's widest point around that axis, plus the cloth.
-        q = self.q_ready
-        T_link_base = np.linalg.inv(world.T_base_link(self.link, q))
-        end_link = (T_link_base @ np.append(world.link_origin("left_lower_forearm", q), 1.0))[:3]
-        axis = end_link / np.linalg.norm(end_link)
-        vertices = np.vstack([(T_link_base @ np.c_[b.mesh_base.vertices, np.ones(len(b.mesh_base.vertices))].T).T[:, :3]
-                              for b in world.meshes.bodies(q) if b.link == self.link])
-        along = vertices @ axis
-        inside = (along > 0) & (along < np.linalg.norm(end_link))
-        radius = float(np.linalg.norm(vertices - np.outer(along, axis), axis=1)[inside].max()) + self.thickness_m
-        self.sleeve = props.Sleeve(np.zeros(3), end_link, radius, self.link, LEFT)
+        T_link_base = np.linalg.inv(world.T_base_link(self.link, self.q_ready))
+        parts = [b.mesh_base.copy().apply_transform(T_link_base) for b in world.meshes.bodies(self.q_ready) if b.link == self.link]
+        self.sleeve = props.Sleeve(trimesh.util.concatenate(parts), self.thickness_m, self.link, LEFT)
 
     def joints(self, phase: float) -> np.ndarray:
         wave = np.sin(2 * np.pi * phase)
