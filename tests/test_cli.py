@@ -44,14 +44,19 @@ def test_config_error_exits_2_naming_the_key(tmp_path):
 
 
 def test_demo_writes_its_outputs(tmp_path):
-    result = run("demo", "-o", str(tmp_path / "out"))
+    """One scenario (the whole demo is `make demo`): status lines, summary, plot, animation, config."""
+    result = run("demo", "-o", str(tmp_path / "out"), "--scenario", "passing_by")
     assert result.returncode == 0, result.stderr
+    assert "passing_by t= 1.0 s" in result.stdout
     summary = json.loads((tmp_path / "out" / "summary.json").read_text())
-    assert summary["joints"] == 19
-    assert summary["kdl_vs_pinocchio_max_abs_error"] < 1e-9
-    assert np.asarray(summary["T_camera_base"]).shape == (4, 4)
-    assert (tmp_path / "out" / "skeleton.png").stat().st_size > 1000
-    assert config_from_dict(tomllib.loads((tmp_path / "out" / "config.toml").read_text())) == GuardConfig()
+    passing = summary["scenarios"]["passing_by"]
+    assert passing["expect"] == "no_avoidance" and passing["expectation_met"]
+    assert passing["min_true_distance_m"] >= 0.44
+    for key in ("max_end_effector_error_m", "avoid_reaction_s", "restore_time_s", "detection_accuracy", "perception_fps"):
+        assert key in passing
+    for name in ("passing_by.png", "passing_by.gif", "config.toml"):
+        assert (tmp_path / "out" / name).stat().st_size > 500
+    assert tomllib.loads((tmp_path / "out" / "config.toml").read_text())["roi"]["radius_m"] == 0.4
 
 
 def test_bench_writes_the_documented_json(tmp_path):
