@@ -2,8 +2,10 @@
 // Test fixture shared by the ROI tests of the core and of the PCL baseline.
 
 #include "baxter_guard/kinematics/skeleton.hpp"
+#include "baxter_guard/perception/cloud.hpp"
 
 #include <cmath>
+#include <random>
 #include <utility>
 #include <vector>
 
@@ -35,6 +37,18 @@ inline Skeleton handSkeleton(double spacing) {
   s.points_camera.resize(3, static_cast<Eigen::Index>(points.size()));
   for (std::size_t k = 0; k < points.size(); ++k) s.points_camera.col(k) = points[k];
   return s;
+}
+
+/// `n` points uniform in a box around handSkeleton(), pixel index = point index.
+inline Cloud uniformCloud(int n, unsigned seed) {
+  std::mt19937 rng(seed);
+  std::uniform_real_distribution<float> ux(-1.0f, 1.2f), uy(-1.0f, 1.0f), uz(1.3f, 2.9f);
+  Cloud cloud;
+  for (int i = 0; i < n; ++i) {
+    cloud.points.push_back(pcl::PointXYZ(ux(rng), uy(rng), uz(rng)));
+    cloud.pixels.push_back(i);
+  }
+  return cloud;
 }
 
 }  // namespace baxter_guard::test

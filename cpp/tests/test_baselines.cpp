@@ -11,18 +11,13 @@
 
 using namespace baxter_guard;
 using baxter_guard::test::handSkeleton;
+using baxter_guard::test::uniformCloud;
 
 TEST(PclRoiSearch, MatchesBruteForceNearestInterpolationPoint) {
   const Skeleton skeleton = handSkeleton(0.05);
   PclRoiSearch search;
   search.setSkeleton(skeleton, 0.3);
-  std::mt19937 rng(5);
-  std::uniform_real_distribution<float> ux(-1.0f, 1.2f), uy(-1.0f, 1.0f), uz(1.3f, 2.9f);
-  Cloud cloud;
-  for (int i = 0; i < 20000; ++i) {
-    cloud.points.push_back(pcl::PointXYZ(ux(rng), uy(rng), uz(rng)));
-    cloud.pixels.push_back(i);
-  }
+  const Cloud cloud = uniformCloud(20000, 5);
   RoiPoints roi;
   search.filter(cloud, roi);
   std::size_t inside = 0, r = 0;

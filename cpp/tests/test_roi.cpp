@@ -3,10 +3,10 @@
 
 #include <gtest/gtest.h>
 
-#include <random>
 
 using namespace baxter_guard;
 using baxter_guard::test::handSkeleton;
+using baxter_guard::test::uniformCloud;
 
 namespace {
 
@@ -27,13 +27,7 @@ TEST(Roi, MatchesBruteForceDistancesAndNearestPoints) {
   const Skeleton skeleton = handSkeleton(0.05);
   RoiFilter filter;
   filter.setSkeleton(skeleton, 0.4);
-  std::mt19937 rng(3);
-  std::uniform_real_distribution<float> ux(-1.0f, 1.2f), uy(-1.0f, 1.0f), uz(1.3f, 2.9f);
-  Cloud cloud;
-  for (int i = 0; i < 20000; ++i) {
-    cloud.points.push_back(pcl::PointXYZ(ux(rng), uy(rng), uz(rng)));
-    cloud.pixels.push_back(i);
-  }
+  const Cloud cloud = uniformCloud(20000, 3);
   RoiPoints roi;
   filter.filter(cloud, roi);
   std::size_t expected_inside = 0, r = 0;
