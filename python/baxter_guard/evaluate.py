@@ -60,9 +60,10 @@ def score_method(recording: Recording, config: GuardConfig, robot: Robot, method
         if record.truth_labels is not None:
             score.mask.add(result.labels, record.truth_labels)
         true_min = _true_min(record.truth_arms)
-        if first_method and (true_min < key.true_distance or (key.true_distance == float("inf") and record.index >= key.index)):
+        # The first method picks the key frame: the nearest approach so far, or the latest frame while nothing is near.
+        if first_method and (true_min < key.true_distance or np.isinf(key.true_distance)):
             key.true_distance, key.index = true_min, record.index
-            key.depth, key.truth_labels = record.depth.copy(), record.truth_labels
+            key.depth, key.truth_labels = record.depth, record.truth_labels
         if record.index == key.index:
             key.labels[METHODS[method]] = result.labels.copy()
         if progress:
