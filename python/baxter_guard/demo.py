@@ -2,20 +2,17 @@
 on the embedded simulator (real Baxter meshes, Kinect v1 model), written to an output folder:
 summary.json, config.toml, and per scenario a plot and an animation.
 
-Scenarios are independent, so they run in parallel worker processes (one per core, at most one
-per scenario); each worker reports its steps through a queue for the progress display."""
+Scenarios are independent, so they run in parallel worker processes (`parallel.run_parallel`);
+each worker reports its steps for the progress display."""
 
 from __future__ import annotations
 
-import os
-import queue
 from collections.abc import Callable
-from concurrent.futures import ProcessPoolExecutor
-from multiprocessing import Manager
 from pathlib import Path
 
 from .atomic import write_json_atomic, write_text_atomic
 from .config import GuardConfig, config_from_dict, dump_config
+from .parallel import run_parallel
 
 
 def _run_scenario(name: str, config_data: dict, out_dir: Path, updates) -> dict:
@@ -49,21 +46,15 @@ def run_demo(config: GuardConfig, out_dir: Path, scenarios: list[str] | None = N
         raise ValueError(f"unknown scenario(s) {', '.join(unknown)}; known: {', '.join(SCENARIOS)}")
     out_dir = Path(out_dir)
     out_dir.mkdir(parents=True, exist_ok=True)
-    workers = workers or max(1, min(len(names), os.cpu_count() or 1))
     config_data = config.model_dump(mode="json")
-    with Manager() as manager, ProcessPoolExecutor(max_workers=workers) as pool:
-        updates = manager.Queue()
-        futures = {name: pool.submit(_run_scenario, name, config_data, out_dir, updates) for name in names}
-        while not all(f.done() for f in futures.values()) or not updates.empty():
-            try:
-                name, kind, value = updates.get(timeout=0.2)
-            except queue.Empty:
-                continue
-            if kind == "start" and on_start:
-                on_start(name, value)
-            elif kind == "step" and on_step:
-                on_step(name, value)
-        results = {name: f.result() for name, f in futures.items()}  # re-raises a worker's error
+
+    def on_update(name: str, kind: str, value) -> None:
+        if kind == "start" and on_start:
+            on_start(name, value)
+        elif kind == "step" and on_step:
+            on_step(name, value)
+
+    results = run_parallel({name: (_run_scenario, (name, config_data, out_dir)) for name in names}, on_update, workers)
     summary = {
         "scenarios": results,
         "thresholds": {"d_o": config.avoidance.start_distance_m, "d_c": config.avoidance.critical_distance_m,

@@ -14,6 +14,7 @@ from baxter_guard.atomic import write_json_atomic, write_text_atomic
 from baxter_guard.config import GuardConfig, dump_config
 from baxter_guard.guard import Guard
 from baxter_guard.metrics import SceneScore, combine
+from baxter_guard.parallel import run_parallel
 from baxter_guard.recording import Recording
 from baxter_guard.replay import iter_results, method_config
 from baxter_guard.result import ARMS
@@ -69,6 +70,26 @@ def score_method(recording: Recording, config: GuardConfig, robot: Robot, method
         if progress:
             progress()
     return score
+
+
+def _simulate_scene(scene: str, config_data: dict, out_dir: Path, frames: int | None, seed: int, updates) -> Path:
+    """One scene's recording, in a worker process; reports ("start", frames) and ("frame", done)."""
+    from baxter_guard.config import config_from_dict
+    from baxter_guard.robot import load_robot
+    from baxter_guard.sim.simulate import simulate
+    from baxter_guard.sim.world import World
+
+    config = config_from_dict(config_data)
+    world = World.create(load_robot(config.robot, config.skeleton.spacing_m))
+    return simulate(world, scene, out_dir, config.camera, frames, seed, overwrite=True,
+                    progress=lambda done, total: updates.put((scene, "frame", (done, total))))
+
+
+def simulate_scenes(scenes: list[str], folder: Path, config: GuardConfig, frames: int | None, seed: int,
+                    on_update: Callable[[str, str, object], None] | None = None) -> dict[str, Path]:
+    """Simulate every scene into folder/<scene>, scenes in parallel worker processes."""
+    data = config.model_dump(mode="json")
+    return run_parallel({s: (_simulate_scene, (s, data, Path(folder) / s, frames, seed)) for s in scenes}, on_update)
 
 
 def evaluate_recordings(recordings: dict[str, Path], config: GuardConfig, robot: Robot, out_dir: Path,

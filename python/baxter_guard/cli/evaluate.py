@@ -63,7 +63,7 @@ def evaluate_command(
     robot = load_robot(effective.robot, effective.skeleton.spacing_m)
     try:
         if recordings is None:
-            found = _simulate_all(chosen, output / "recordings", effective, robot, frames, seed)
+            found = _simulate_all(chosen, output / "recordings", effective, frames, seed)
         else:
             found = {s: recordings / s for s in chosen}
             missing = [str(p) for p in found.values() if not (p / "meta.json").is_file()]
@@ -81,17 +81,11 @@ def evaluate_command(
     console.print(f"wrote {output / 'results.json'} and {output / 'figures'}")
 
 
-def _simulate_all(scenes: list[str], folder: Path, config, robot, frames: int | None, seed: int) -> dict[str, Path]:
+def _simulate_all(scenes: list[str], folder: Path, config, frames: int | None, seed: int) -> dict[str, Path]:
+    from baxter_guard.evaluate import simulate_scenes
     from baxter_guard.sim.scenes import SCENES
-    from baxter_guard.sim.simulate import simulate
-    from baxter_guard.sim.world import World
 
-    with console.status("loading the robot meshes ..."):
-        world = World.create(robot)
-    found = {}
     with frame_progress() as bar:
-        for scene in scenes:
-            task = bar.add_task(f"simulating {scene}", total=frames or SCENES[scene].default_frames)
-            found[scene] = simulate(world, scene, folder / scene, config.camera, frames, seed, overwrite=True,
-                                    progress=lambda done, total, task=task: bar.update(task, completed=done, total=total))
-    return found
+        tasks = {s: bar.add_task(f"simulating {s}", total=frames or SCENES[s].default_frames) for s in scenes}
+        return simulate_scenes(scenes, folder, config, frames, seed,
+                               on_update=lambda s, kind, value: bar.update(tasks[s], completed=value[0], total=value[1]))
