@@ -20,3 +20,16 @@ target_link_libraries(baxter_guard_thirdparty INTERFACE
   Eigen3::Eigen ${PCL_LIBRARIES} ${orocos_kdl_LIBRARIES} ${urdfdom_LIBRARIES}
   baxter_guard_kdl_parser)
 target_compile_definitions(baxter_guard_thirdparty INTERFACE ${PCL_DEFINITIONS})
+
+# PCL's io component (the OpenNI2 grabber) links VTK: only baxter_guard_io uses it, never the core.
+# find_package(PCL COMPONENTS io) is not used: it loads Debian's VTK config, whose VTK::mpi target
+# fails generation ("link interface ... MPI::MPI_C") unless C is enabled and MPI found, and then
+# links ~35 VTK/Qt libraries into every consumer. libpcl_io.so already carries its own VTK
+# dependencies, so the library and the OpenNI2 headers are located directly (as for kdl_parser).
+find_library(PCL_IO_LIBRARY NAMES pcl_io HINTS ${PCL_LIBRARY_DIRS} REQUIRED)
+find_library(OPENNI2_LIBRARY NAMES OpenNI2 REQUIRED)
+find_path(OPENNI2_INCLUDE_DIR OpenNI.h PATH_SUFFIXES openni2 REQUIRED)
+add_library(baxter_guard_thirdparty_io INTERFACE)
+target_include_directories(baxter_guard_thirdparty_io SYSTEM INTERFACE ${OPENNI2_INCLUDE_DIR})
+target_link_libraries(baxter_guard_thirdparty_io INTERFACE
+  baxter_guard_thirdparty ${PCL_IO_LIBRARY} ${OPENNI2_LIBRARY})

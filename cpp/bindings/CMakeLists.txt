@@ -5,8 +5,9 @@ find_package(pybind11 2.10 CONFIG REQUIRED)
 pybind11_add_module(_core MODULE
   module.cpp
   bind_kinematics.cpp
+  bind_io.cpp
   bind_perception.cpp
 )
-target_link_libraries(_core PRIVATE baxter_guard_core)
+target_link_libraries(_core PRIVATE baxter_guard_core baxter_guard_io)
 target_compile_options(_core PRIVATE -Wall -Wextra -Werror)
 install(TARGETS _core LIBRARY DESTINATION baxter_guard COMPONENT python)

@@ -10,6 +10,7 @@ namespace py = pybind11;
 namespace baxter_guard::bindings {
 void bindKinematics(py::module_& m);
 void bindPerception(py::module_& m);
+void bindIo(py::module_& m);
 }
 
 PYBIND11_MODULE(_core, m) {
@@ -17,4 +18,5 @@ PYBIND11_MODULE(_core, m) {
   m.def("library_versions", &baxter_guard::libraryVersions, "Versions of PCL, Eigen and KDL compiled in.");
   baxter_guard::bindings::bindKinematics(m);
   baxter_guard::bindings::bindPerception(m);
+  baxter_guard::bindings::bindIo(m);
 }

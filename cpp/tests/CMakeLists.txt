@@ -10,3 +10,11 @@ foreach(name robot_model skeleton cloud roi kmeans sphere_model baselines)
   target_compile_options(test_${name} PRIVATE -Wall -Wextra -Werror)
   gtest_discover_tests(test_${name})
 endforeach()
+
+# Frame sources: linked against baxter_guard_io (PCL io, OpenNI2) instead of the core.
+foreach(name latest_frame supervised_source openni2_source)
+  add_executable(test_${name} test_${name}.cpp)
+  target_link_libraries(test_${name} PRIVATE baxter_guard_io GTest::gtest_main)
+  target_compile_options(test_${name} PRIVATE -Wall -Wextra -Werror)
+  gtest_discover_tests(test_${name})
+endforeach()
