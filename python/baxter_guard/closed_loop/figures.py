@@ -14,7 +14,7 @@ from baxter_guard.config import CameraConfig, GuardConfig
 from baxter_guard.figures import pyplot, save_figure, overlay
 from baxter_guard.result import ARMS
 
-from .loop import ARM_JOINTS, LoopRun
+from .loop import LoopRun
 
 
 def _series(run: LoopRun, field: str, arm: str) -> np.ndarray:
@@ -36,9 +36,9 @@ def loop_figure(path: Path, run: LoopRun, config: GuardConfig) -> Path:
     ax.set_ylabel("left arm distance (m)")
     ax.legend(fontsize=8, loc="upper right")
     q = np.array([s.q for s in run.steps])
-    for j in ARM_JOINTS:
-        i = run.joint_names.index(f"left_{j}")
-        axes[1].plot(t, q[:, i] - run.q_start[i], lw=1.2, label=f"left_{j}")
+    for i, name in enumerate(run.joint_names):
+        if name.startswith("left_"):
+            axes[1].plot(t, q[:, i] - run.q_start[i], lw=1.2, label=name)
     axes[1].set_ylabel("joint − start (rad)")
     axes[1].legend(fontsize=7, ncol=4, loc="upper right")
     for arm in ARMS:

@@ -11,7 +11,7 @@ import numpy as np
 
 from baxter_guard.camera import invert_transform
 from baxter_guard.config import CameraConfig, GuardConfig
-from baxter_guard.control import ArmController, Obstacle
+from baxter_guard.control.arms import arm_controllers, arm_obstacle
 from baxter_guard.guard import Guard
 from baxter_guard.metrics import detection_correct
 from baxter_guard.replay import method_config
@@ -24,7 +24,6 @@ from baxter_guard.sim.world import World
 
 from .scenarios import HandPath, Scenario
 
-ARM_JOINTS = ("s0", "s1", "e0", "e1", "w0", "w1", "w2")
 RESTORED_RAD = 0.01  # the pose counts as restored when every arm joint is this near its start
 
 
@@ -51,12 +50,6 @@ class LoopRun:
     frames: list[tuple[np.ndarray, FrameResult]] = field(default_factory=list)  # (depth, result) kept for the animation
 
 
-def _link_of_segment(name: str) -> str:
-    """'left_arm: left_upper_forearm -> left_lower_forearm' -> 'left_upper_forearm': the segment's
-    points are fixed in its start link (the next link's origin is its joint, fixed in the start link)."""
-    return name.split(": ", 1)[1].split(" -> ", 1)[0]
-
-
 class ClosedLoop:
     def __init__(self, world: World, config: GuardConfig, scenario: Scenario, camera: CameraConfig,
                  kinect: KinectModel | None = None, seed: int = 0, rate_hz: float = 30.0, keep_every: int = 3,
@@ -70,31 +63,13 @@ class ClosedLoop:
         self.config = method_config(config, scenario.method)
         self.guard = Guard(self.config, world.robot, camera, world.T_camera_base)
         self.T_base_camera = invert_transform(world.T_camera_base)
-        names = world.robot.joint_names
-        self.controllers = {arm: ArmController(world.robot, [f"{arm}_{j}" for j in ARM_JOINTS], f"{arm}_gripper",
-                                               config.avoidance, self.dt) for arm in ARMS}
-        self.arm_index = {arm: np.array([names.index(f"{arm}_{j}") for j in ARM_JOINTS]) for arm in ARMS}
+        self.controllers = arm_controllers(world.robot, config.avoidance, self.dt)
+        self.arm_index = {arm: np.array([world.robot.joint_names.index(n) for n in c.joint_names])
+                          for arm, c in self.controllers.items()}
         self.hand_path = HandPath(scenario, world)
         self.hand = HumanHand()
         self.background = [table(), wall()] if with_wall else [table()]
         self.keep_every = keep_every
-
-    def _to_base(self, p_camera: np.ndarray) -> np.ndarray:
-        return self.T_base_camera[:3, :3] @ p_camera + self.T_base_camera[:3, 3]
-
-    def _obstacle(self, result: FrameResult, arm: str, arm_id: int, q: np.ndarray) -> Obstacle | None:
-        """The perceived collision pair of `arm` in the base frame, on the nearest movable link."""
-        a = result.arms[arm]
-        if a.distance is None:
-            return None
-        p_robot, p_obstacle = self._to_base(a.p_robot_camera), self._to_base(a.p_obstacle_camera)
-        skeleton = self.world.robot.skeleton.compute(q)
-        ids = np.flatnonzero((skeleton.segment_arm == arm_id) & skeleton.segment_movable)
-        start, end = skeleton.segment_start_camera[ids], skeleton.segment_end_camera[ids]  # base frame here
-        axis = end - start
-        s = np.clip(np.einsum("ij,ij->i", p_robot - start, axis) / np.maximum(np.einsum("ij,ij->i", axis, axis), 1e-12), 0, 1)
-        nearest = ids[np.argmin(np.linalg.norm(p_robot - (start + s[:, None] * axis), axis=1))]
-        return Obstacle(p_robot, p_obstacle, _link_of_segment(skeleton.segment_names[nearest]))
 
     def run(self, on_step: Callable[[Step], None] | None = None) -> LoopRun:
         q = self.world.ready()
@@ -114,7 +89,7 @@ class ClosedLoop:
             step = Step(t, q.copy(), {}, {}, {}, {}, {}, result.timings_ms["total"])
             q_next = q.copy()
             for arm_id, arm in enumerate(ARMS, start=1):
-                command = self.controllers[arm].step(q, self._obstacle(result, arm, arm_id, q))
+                command = self.controllers[arm].step(q, arm_obstacle(self.world.robot, result, arm, q, self.T_base_camera))
                 q_next[self.arm_index[arm]] += self.dt * command.joint_velocity
                 step.true_distance[arm] = self.world.surfaces.distance(bodies, arm_id, hand_points).distance
                 step.visible_truth[arm] = visible[arm].distance

@@ -1,0 +1,5 @@
+"""The robot-PC daemon (issue 6): the per-frame loop, its frame sources and the safety watchdog."""
+
+from .watchdog import Watchdog, WatchdogState
+
+__all__ = ["Watchdog", "WatchdogState"]

@@ -1,0 +1,91 @@
+"""Frame sources of the daemon: depth images from a ROS topic (matched to joint states by the
+bridge) or from an OpenNI2 device, matched to the bridge's joint states by timestamp. Both give
+`Frame`s and say whether they still deliver (the watchdog's "frame source lost")."""
+
+from __future__ import annotations
+
+import time
+from collections.abc import Callable
+from dataclasses import dataclass
+
+import numpy as np
+
+from .. import _core
+from ..ros import RosBridge
+
+
+@dataclass(frozen=True)
+class Frame:
+    """A depth frame with its joint vector (the bridge's joint_names order)."""
+
+    t: float
+    depth: np.ndarray
+    joints: np.ndarray
+
+
+class RosFrames:
+    """Frames from the bridge's depth topic. Lost when no frame came for lost_after_s (or none yet)."""
+
+    def __init__(self, bridge: RosBridge, lost_after_s: float = 0.5, clock: Callable[[], float] = time.monotonic):
+        self.bridge, self.lost_after_s, self._clock = bridge, float(lost_after_s), clock
+        self._last: float | None = None
+
+    def start(self) -> None:
+        """Nothing to open: the bridge subscribed already."""
+
+    def stop(self) -> None:
+        """Nothing to close: the bridge owns the subscription."""
+
+    def next(self, timeout_s: float) -> Frame | None:
+        frame = self.bridge.wait_frame(timeout_s)
+        if frame is None:
+            return None
+        self._last = self._clock()
+        return Frame(frame.t, frame.depth, frame.joints)
+
+    @property
+    def dropped(self) -> int:
+        return self.bridge.frames_dropped
+
+    @property
+    def ok(self) -> bool:
+        return self._last is not None and self._clock() - self._last <= self.lost_after_s
+
+
+class OpenNI2Frames:
+    """Frames from an `_core.OpenNI2Source` (latest frame wins, its own thread), each with the
+    bridge's joint state nearest its stamp; a frame without one is skipped and counted in the
+    bridge's rejections. Lost while the source is not streaming or no frame came for lost_after_s."""
+
+    def __init__(self, source, bridge: RosBridge, lost_after_s: float = 0.5, clock: Callable[[], float] = time.monotonic):
+        self.source, self.bridge, self.lost_after_s, self._clock = source, bridge, float(lost_after_s), clock
+        self._last: float | None = None
+
+    def start(self) -> None:
+        """Open the device; `_core.DeviceError` naming the URI when there is none."""
+        self.source.start()
+
+    def stop(self) -> None:
+        self.source.stop()
+
+    def next(self, timeout_s: float) -> Frame | None:
+        got = self.source.wait(timeout_s)
+        if got is None:
+            return None
+        depth, t, _seq = got
+        self._last = self._clock()
+        match = self.bridge.joints_at(t)
+        if match is None:
+            self.bridge.rejected("OpenNI2 frame", ValueError(
+                f"no joint state within {self.bridge.match_tolerance_s} s of the frame stamp {t:.6f}"))
+            return None
+        return Frame(t, depth, match[1])
+
+    @property
+    def dropped(self) -> int:
+        return int(self.source.dropped)
+
+    @property
+    def ok(self) -> bool:
+        recent = self._last is not None and self._clock() - self._last <= self.lost_after_s
+        return recent and self.source.state == _core.SourceState.STREAMING

@@ -1,0 +1,275 @@
+"""`baxter-guard run` against a real ROS master on 127.0.0.1: the daemon runs as its own process
+(rospy allows one node a process; the CLI path is tested too), its counterpart is tests/ros_peer.py.
+(a) the watchdog's zero velocity and stale flag, (b) a recording through the daemon against
+`Guard.step`, (c) malformed messages skipped and counted, and the clean stop on SIGINT."""
+
+from __future__ import annotations
+
+import json
+import signal
+import subprocess
+import sys
+import threading
+import time
+from contextlib import contextmanager
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from baxter_guard.calibration import Calibration
+from baxter_guard.camera import default_T_camera_base, invert_transform
+from baxter_guard.config import CameraConfig, config_from_dict
+from baxter_guard.recording import Recording, RecordingMeta, RecordingWriter
+from baxter_guard.replay import iter_results, recording_guard, result_line
+from conftest import URDF_DIR
+from scenes import T_CAMERA_BASE, joints, rendered
+from test_ros_bridge import Peer, free_port, image_fields, ros_env, send_joints  # noqa: F401  (ros_env is a fixture)
+
+pytestmark = pytest.mark.filterwarnings("ignore:notifyAll:DeprecationWarning")
+
+DEPTH_TOPIC = "/camera/depth/image_raw"
+SMALL = CameraConfig(width=64, height=48, fx=52.5, fy=52.5, cx=31.5, cy=23.5)
+ANALYTIC = CameraConfig(width=160, height=120, fx=131.25, fy=131.25, cx=79.5, cy=59.5)
+
+
+class DaemonProcess:
+    """`baxter-guard run ... --json-logs` in a subprocess; its log records collected as dicts."""
+
+    def __init__(self, args: list[str], env: dict):
+        code = "from baxter_guard.cli import main; main()"
+        self.process = subprocess.Popen([sys.executable, "-c", code, "run", "--json-logs", *args], env=env,
+                                        stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
+        self.records: list[dict] = []
+        self.other: list[str] = []
+        self._reader = threading.Thread(target=self._read, daemon=True)
+        self._reader.start()
+
+    def _read(self) -> None:
+        for line in self.process.stderr:
+            try:
+                self.records.append(json.loads(line))
+            except json.JSONDecodeError:
+                self.other.append(line)
+
+    def find(self, predicate, start: int = 0) -> int | None:
+        """Index of the first record from `start` on that satisfies predicate."""
+        for i, record in enumerate(list(self.records)[start:], start):
+            if predicate(record):
+                return i
+        return None
+
+    def wait_for(self, predicate, timeout: float = 10.0, start: int = 0) -> dict:
+        deadline = time.monotonic() + timeout
+        while (i := self.find(predicate, start)) is None:
+            assert self.process.poll() is None, f"daemon exited ({self.process.returncode}): {self.other[-20:]}"
+            assert time.monotonic() < deadline, f"no such log record; last ones: {self.records[-5:]}"
+            time.sleep(0.01)
+        return self.records[i]
+
+    def stop(self) -> int:
+        if self.process.poll() is None:
+            self.process.send_signal(signal.SIGINT)
+        code = self.process.wait(15)
+        self._reader.join(5)
+        return code
+
+
+def take(peer: Peer, topic: str, count: int = 1, timeout: float = 5.0) -> list[dict]:
+    """Up to `count` messages received on topic (fewer after timeout; count 10**6 and timeout 0 drain)."""
+    peer.process.stdin.write(json.dumps({"op": "received", "topic": topic, "count": count, "timeout": timeout}) + "\n")
+    peer.process.stdin.flush()
+    for line in peer.process.stdout:
+        if line.startswith("@@ "):
+            return json.loads(line[3:])["messages"]
+    raise AssertionError("peer exited")
+
+
+def write_inputs(directory: Path, robot: dict, camera: CameraConfig, T_camera_base: np.ndarray) -> list[str]:
+    """guard.toml and calibration.json for the daemon; its --config/--calibration arguments."""
+    lines = ["[robot]"] + [f'{k} = "{v}"' for k, v in robot.items()] + ["[camera]"]
+    lines += [f"{k} = {getattr(camera, k)}" for k in ("width", "height", "fx", "fy", "cx", "cy")]
+    (directory / "guard.toml").write_text("\n".join(lines) + "\n")
+    calibration = Calibration(T_camera_base=T_camera_base, residuals_m=np.zeros(4), rms_m=0.0, method="rigid")
+    (directory / "calibration.json").write_text(json.dumps(calibration.to_json()))
+    return ["--config", str(directory / "guard.toml"), "--calibration", str(directory / "calibration.json")]
+
+
+@contextmanager
+def running(args: list[str], env: dict, subscriptions: dict[str, str]):
+    """A daemon with --source ros and a peer publishing joint states and depth and subscribed to
+    `subscriptions` (topic: type)."""
+    daemon = DaemonProcess(["--source", "ros", "--depth-topic", DEPTH_TOPIC, "--metrics-interval", "0.2", *args], env)
+    peer = Peer(env)
+    try:
+        peer("advertise", "/robot/joint_states", type="sensor_msgs/JointState")
+        peer("advertise", DEPTH_TOPIC, type="sensor_msgs/Image")
+        for topic, type_name in subscriptions.items():
+            peer("subscribe", topic, type=type_name)
+        yield daemon, peer
+    finally:
+        peer.close()
+        daemon.stop()
+
+
+def fresh_edge(record: dict) -> bool:
+    return record.get("watchdog", {}).get("stale") is False
+
+
+def test_watchdog_zero_velocity_and_stale_flag(ros_env, baxter, tmp_path):
+    names = baxter.joint_names
+    args = write_inputs(tmp_path, {"name": "baxter"}, SMALL, default_T_camera_base()) + ["--command"]
+    commands = [f"/robot/limb/{arm}/joint_command" for arm in ("left", "right")]
+    subscriptions = {"/baxter_guard/stale": "std_msgs/Bool", **{c: "baxter_core_msgs/JointCommand" for c in commands}}
+    empty = np.zeros((SMALL.height, SMALL.width), np.uint16)
+
+    def stream(until, seconds: float = 10.0):
+        deadline = time.monotonic() + seconds
+        while not until() and time.monotonic() < deadline:
+            stamp = time.time()
+            send_joints(peer, stamp, names, np.zeros(len(names)))
+            peer("publish", DEPTH_TOPIC, fields=image_fields(stamp, empty, "16UC1"))
+            time.sleep(0.02)
+
+    with running(args, ros_env, subscriptions) as (daemon, peer):
+        stream(lambda: daemon.find(fresh_edge) is not None)
+        daemon.wait_for(fresh_edge, timeout=0.1)
+        started = time.monotonic()
+        stream(lambda: time.monotonic() - started > 0.3)
+        assert take(peer, "/baxter_guard/stale", 10**6, 0.0)[-1]["data"] is False
+        assert len(take(peer, commands[0], 10**6, 0.0)) > 0  # the controller commands while fresh
+        take(peer, commands[1], 10**6, 0.0)
+
+        mark = len(daemon.records)
+        send_joints(peer, time.time(), names, np.zeros(len(names)))  # the last joint state
+        stopped = time.monotonic()
+        stale = take(peer, "/baxter_guard/stale", 1, 1.0)
+        latency = time.monotonic() - stopped
+        assert stale and stale[0]["data"] is True
+        assert latency < 0.15, f"stale flag {latency * 1000:.0f} ms after the joint states stopped"
+        time.sleep(0.1)
+        for topic in commands:
+            arm = topic.split("/")[3]
+            last = take(peer, topic, 10**6, 0.0)[-1]
+            assert last["mode"] == 2 and last["command"] == [0.0] * 7
+            assert last["names"] == [f"{arm}_{j}" for j in ("s0", "s1", "e0", "e1", "w0", "w1", "w2")]
+        record = daemon.wait_for(lambda r: r.get("watchdog", {}).get("stale") is True, start=mark)
+        assert "arms stopped" in record["message"] and "newest joint state is" in record["message"]
+
+        mark = len(daemon.records)
+        stream(lambda: daemon.find(fresh_edge, mark) is not None)
+        daemon.wait_for(fresh_edge, timeout=0.1, start=mark)
+        assert take(peer, "/baxter_guard/stale", 1, 1.0)[0]["data"] is False  # (stale again once we stop)
+    assert daemon.process.returncode == 0
+
+
+@pytest.fixture(scope="module")
+def analytic_run(ros_env, test_robot, tmp_path_factory):
+    """A recording of the analytic scene (the obstacle closing in on the left arm) and a daemon
+    for the test robot (not commanding) writing --output."""
+    root = tmp_path_factory.mktemp("daemon_analytic")
+    q = joints(test_robot)
+    meta = RecordingMeta(width=ANALYTIC.width, height=ANALYTIC.height, fx=ANALYTIC.fx, fy=ANALYTIC.fy, cx=ANALYTIC.cx,
+                         cy=ANALYTIC.cy, depth_unit_m=0.001, T_camera_base=T_CAMERA_BASE,
+                         joint_names=test_robot.joint_names, robot="test_dual_arm")
+    with RecordingWriter(root / "recording", meta) as writer:
+        for i, gap in enumerate(np.linspace(0.2, 0.04, 6)):
+            writer.add(100.0 + i / 30, rendered(test_robot, ANALYTIC, gap_m=gap)[2].depth, q)
+    robot = {"name": "test_dual_arm", "urdf": URDF_DIR / "test_dual_arm.urdf"}
+    args = write_inputs(root, robot, ANALYTIC, T_CAMERA_BASE) + ["--output", str(root / "out")]
+    subscriptions = {f"/baxter_guard/{arm}/distance": "std_msgs/Float64" for arm in ("left", "right")}
+    with running(args, ros_env, subscriptions) as (daemon, peer):
+        yield Recording.open(root / "recording"), root / "out", daemon, peer
+
+
+def send_frame(peer, t: float, names, q, depth: np.ndarray) -> dict[str, float]:
+    """Joint state then depth image at stamp t; the published distance per arm."""
+    send_joints(peer, t, names, q)
+    time.sleep(0.03)  # the joint state is in before the image that needs it
+    peer("publish", DEPTH_TOPIC, fields=image_fields(t, depth, "16UC1"))
+    return {arm: take(peer, f"/baxter_guard/{arm}/distance")[0]["data"] for arm in ("left", "right")}
+
+
+def test_recording_through_the_daemon_matches_guard_step(analytic_run, test_robot):
+    recording, out, daemon, peer = analytic_run
+    config = config_from_dict({"robot": {"name": "test_dual_arm", "urdf": str(URDF_DIR / "test_dual_arm.urdf")}})
+    guard = recording_guard(recording, config)
+    expected = list(iter_results(recording, guard))
+    published = [send_frame(peer, r.t, test_robot.joint_names, r.joints, r.depth) for r in recording]
+
+    near = 0
+    for (record, result), got in zip(expected, published):
+        for arm in ("left", "right"):
+            want = result.arms[arm].distance
+            if want is None:
+                assert np.isnan(got[arm]), (record.index, arm)
+            else:
+                near += 1
+                assert got[arm] == pytest.approx(want, abs=1e-9), (record.index, arm)
+    assert near >= 3  # the obstacle is seen by the left arm in most frames
+
+    T_base_camera = invert_transform(guard.T_camera_base)
+    lines = [json.loads(line) for line in (out / "results.jsonl").read_text().splitlines()]
+    assert len(lines) == len(expected) and (out / "config.toml").is_file()
+    for line, (record, result) in zip(lines, expected):
+        want = result_line(record, result, T_base_camera)
+        assert line["t"] == pytest.approx(want["t"])
+        for arm in ("left", "right"):
+            for key in ("distance", "distance_raw", "p_robot", "p_obstacle"):
+                if want["arms"][arm][key] is None:
+                    assert line["arms"][arm][key] is None
+                else:
+                    np.testing.assert_allclose(line["arms"][arm][key], want["arms"][arm][key], atol=1e-9)
+
+
+def test_malformed_messages_are_skipped_and_reported(analytic_run, test_robot):
+    recording, _out, daemon, peer = analytic_run
+    names, first = test_robot.joint_names, recording.frame(0)
+    t = 200.0
+    send_joints(peer, t, [*names, "bogus_joint"], [*first.joints, 0.0])
+    send_joints(peer, t, names, first.joints)
+    peer("publish", DEPTH_TOPIC, fields=image_fields(t, np.zeros((ANALYTIC.height, ANALYTIC.width * 3), np.uint8), "rgb8"))
+    peer("publish", DEPTH_TOPIC, fields=image_fields(t, np.zeros((10, 10), np.uint16), "16UC1"))
+    mark = len(daemon.records)
+    metrics = daemon.wait_for(lambda r: "metrics" in r and r["metrics"]["rejected_total"] >= 3, start=mark)["metrics"]
+    assert metrics["rejected"] == {"joint state": 1, "depth image": 2}
+    messages = " ".join(r["message"] for r in daemon.records)
+    assert "unknown joints ['bogus_joint']" in messages and "'rgb8' is not one of" in messages  # the bridge logs
+    # the first rejection per input and then at most one a second: the wrong size is only counted
+    got = send_frame(peer, t + 0.01, names, first.joints, first.depth)  # still running
+    assert set(got) == {"left", "right"} and daemon.process.poll() is None
+
+
+def test_sigint_stops_cleanly(analytic_run):
+    _recording, out, daemon, _peer = analytic_run
+    assert daemon.stop() == 0
+    assert any(r["message"] == "stopped" for r in daemon.records)
+    assert all(json.loads(line) for line in (out / "results.jsonl").read_text().splitlines())
+
+
+def run_cli(args: list[str], env: dict | None = None) -> subprocess.CompletedProcess:
+    code = "from baxter_guard.cli import main; main()"
+    return subprocess.run([sys.executable, "-c", code, "run", *args], env=env, capture_output=True, text=True, timeout=60)
+
+
+def test_missing_calibration_names_the_file(tmp_path):
+    missing = tmp_path / "nowhere" / "calibration.json"
+    done = run_cli(["--calibration", str(missing)])
+    assert done.returncode == 2
+    assert f"calibration file {missing} not found" in " ".join(done.stderr.split())
+
+
+def test_no_device_gives_the_device_error(ros_env, tmp_path):
+    args = write_inputs(tmp_path, {"name": "baxter"}, CameraConfig(), default_T_camera_base())
+    oni = tmp_path / "absent.oni"
+    done = run_cli([*args, "--source", "openni2", "--uri", str(oni)], env=ros_env)
+    assert done.returncode == 2, done.stderr[-3000:]
+    assert f"OpenNI2 device '{oni}': no such .oni file" in " ".join(done.stderr.split())
+
+
+def test_no_ros_master_is_a_clear_error(ros_env, tmp_path):
+    args = write_inputs(tmp_path, {"name": "baxter"}, CameraConfig(), default_T_camera_base())
+    uri = f"http://127.0.0.1:{free_port()}"
+    done = run_cli([*args, "--source", "ros"], env={**ros_env, "ROS_MASTER_URI": uri})
+    assert done.returncode == 2, done.stderr[-3000:]
+    assert f"no ROS master at {uri}" in " ".join(done.stderr.split())
