@@ -25,6 +25,52 @@ def urdf_joint_names(urdf: Path) -> list[str]:
     return [j.get("name") for j in ET.parse(urdf).getroot().iter("joint")]
 
 
+def load_live_setup(config: Path | None, calibration: Path, source: FrameSourceName, uri: str):
+    """The effective configuration, the robot, T_camera_base and (for OpenNI2) the unopened
+    device, or a CLI error naming what is wrong."""
+    from baxter_guard import _core
+    from baxter_guard.calibration import CalibrationError, load_calibration
+    from baxter_guard.robot import load_robot
+
+    try:
+        effective = load_config(config)
+    except ConfigError as e:
+        raise fail(str(e)) from None
+    if not calibration.is_file():
+        raise fail(f"calibration file {calibration} not found (write one with `baxter-guard calibrate PAIRS.csv -o "
+                   f"{calibration}` or pass --calibration)")
+    try:
+        T_camera_base = load_calibration(calibration).T_camera_base
+        robot = load_robot(effective.robot, effective.skeleton.spacing_m)
+        device = None
+        if source is FrameSourceName.openni2:
+            options = _core.OpenNI2Options()
+            options.width, options.height = effective.camera.width, effective.camera.height
+            device = _core.OpenNI2Source(uri, options)  # ValueError for a depth mode OpenNI2 lacks
+    except (CalibrationError, RobotFilesError, ValueError) as e:
+        raise fail(str(e)) from None
+    return effective, robot, T_camera_base, device
+
+
+def connect_live(effective, robot, source: FrameSourceName, depth_topic: str, device, ignore_joint, json_logs: bool,
+                 command: bool = False, arm_joints: dict | None = None):
+    """The ROS node, bridge and frame source of a live run; a CLI error without a ROS master."""
+    import rosgraph
+
+    from baxter_guard.daemon.logs import configure_logging
+    from baxter_guard.daemon.sources import OpenNI2Frames, RosFrames
+    from baxter_guard.ros import RosBridge, init_node
+
+    ignored = set(ignore_joint or ()) | (set(urdf_joint_names(robot.urdf_path)) - set(robot.joint_names))
+    if not rosgraph.is_master_online():
+        raise fail(f"no ROS master at {rosgraph.get_master_uri()} (start roscore or set ROS_MASTER_URI)")
+    init_node()
+    configure_logging(json_logs)  # after rospy's own logging set-up
+    bridge = RosBridge(robot.joint_names, effective.camera, depth_topic=depth_topic if source is FrameSourceName.ros else None,
+                       ignored_joints=sorted(ignored), command=command, arm_joints=arm_joints or {})
+    return bridge, (RosFrames(bridge) if device is None else OpenNI2Frames(device, bridge))
+
+
 @app.command("run")
 def run_command(
     config: Annotated[Path, typer.Option("--config", "-c", help="TOML or YAML configuration file.")] = None,
@@ -52,46 +98,18 @@ def run_command(
         baxter-guard run --config guard.toml --calibration calibration.json --source openni2 --command -o runs/today
     """
     from baxter_guard import _core
-    from baxter_guard.calibration import CalibrationError, load_calibration
     from baxter_guard.control.arms import arm_controllers
-    from baxter_guard.daemon.logs import configure_logging
     from baxter_guard.daemon.loop import Daemon
-    from baxter_guard.daemon.sources import OpenNI2Frames, RosFrames
     from baxter_guard.guard import Guard
-    from baxter_guard.robot import load_robot
-    from baxter_guard.ros import RosBridge, init_node
 
+    effective, robot, T_camera_base, device = load_live_setup(config, calibration, source, uri)
     try:
-        effective = load_config(config)
-    except ConfigError as e:
-        raise fail(str(e)) from None
-    if not calibration.is_file():
-        raise fail(f"calibration file {calibration} not found (write one with `baxter-guard calibrate PAIRS.csv -o "
-                   f"{calibration}` or pass --calibration)")
-    try:
-        T_camera_base = load_calibration(calibration).T_camera_base
-        robot = load_robot(effective.robot, effective.skeleton.spacing_m)
         guard = Guard(effective, robot, T_camera_base=T_camera_base)
         controllers = arm_controllers(robot, effective.avoidance, 1.0 / rate) if command else None
-        device = None
-        if source is FrameSourceName.openni2:
-            options = _core.OpenNI2Options()
-            options.width, options.height = effective.camera.width, effective.camera.height
-            device = _core.OpenNI2Source(uri, options)  # ValueError for a depth mode OpenNI2 lacks
-    except (CalibrationError, RobotFilesError, ValueError) as e:
+    except ValueError as e:
         raise fail(str(e)) from None
-    ignored = set(ignore_joint or ()) | (set(urdf_joint_names(robot.urdf_path)) - set(robot.joint_names))
-
-    import rosgraph
-
-    if not rosgraph.is_master_online():
-        raise fail(f"no ROS master at {rosgraph.get_master_uri()} (start roscore or set ROS_MASTER_URI)")
-    init_node()
-    configure_logging(json_logs)  # after rospy's own logging set-up
     arm_joints = {arm: c.joint_names for arm, c in (controllers or {}).items()}
-    bridge = RosBridge(robot.joint_names, effective.camera, depth_topic=depth_topic if source is FrameSourceName.ros else None,
-                       ignored_joints=sorted(ignored), command=command, arm_joints=arm_joints)
-    frames = RosFrames(bridge) if device is None else OpenNI2Frames(device, bridge)
+    bridge, frames = connect_live(effective, robot, source, depth_topic, device, ignore_joint, json_logs, command, arm_joints)
     daemon = Daemon(effective, bridge, guard, controllers, frames, command, output, metrics_interval_s=metrics_interval)
     try:
         daemon.run()

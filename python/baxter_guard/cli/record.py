@@ -1,0 +1,66 @@
+"""`baxter-guard record`: a recording (DESIGN §4) from the live inputs of `run`, so that a session
+on the real robot can be replayed and evaluated offline."""
+
+from __future__ import annotations
+
+import logging
+import signal
+from pathlib import Path
+from typing import Annotated
+
+import typer
+
+from baxter_guard.cli.app import app, fail
+from baxter_guard.cli.run import FrameSourceName, connect_live, load_live_setup
+
+log = logging.getLogger("baxter_guard.record")
+
+
+@app.command("record")
+def record_command(
+    output: Annotated[Path, typer.Option("--output", "-o", help="Recording directory to write (must not exist).")],
+    config: Annotated[Path, typer.Option("--config", "-c", help="TOML or YAML configuration file.")] = None,
+    source: Annotated[FrameSourceName, typer.Option(help="Where depth frames come from.")] = FrameSourceName.openni2,
+    depth_topic: Annotated[str, typer.Option(help="sensor_msgs/Image topic for --source ros.")] = "/camera/depth/image_raw",
+    uri: Annotated[str, typer.Option(help="OpenNI2 device URI or .oni file for --source openni2.")] = "",
+    calibration: Annotated[Path, typer.Option(help="T_camera_base from `baxter-guard calibrate`.")] = Path("calibration.json"),
+    frames: Annotated[int, typer.Option("--frames", "-n", min=1, help="Stop after this many frames (default: at SIGINT).")] = None,
+    json_logs: Annotated[bool, typer.Option("--json-logs", help="Log JSON lines instead of text.")] = False,
+    ignore_joint: Annotated[list[str], typer.Option(help="A joint-state name to ignore (repeatable).")] = None,
+) -> None:
+    """Record depth frames with their matched joint states until SIGINT/SIGTERM (or --frames);
+    the recording appears at OUTPUT, complete, when recording stops.
+
+    Example:
+
+        baxter-guard record --config guard.toml --calibration calibration.json --source ros -o recordings/session1
+    """
+    from baxter_guard import _core
+    from baxter_guard.recording import RecordingMeta, RecordingWriter
+
+    effective, robot, T_camera_base, device = load_live_setup(config, calibration, source, uri)
+    camera = effective.camera
+    meta = RecordingMeta(width=camera.width, height=camera.height, fx=camera.fx, fy=camera.fy, cx=camera.cx, cy=camera.cy,
+                         depth_unit_m=camera.depth_unit_m, T_camera_base=T_camera_base,
+                         joint_names=list(robot.joint_names), robot=effective.robot.name)
+    bridge, live = connect_live(effective, robot, source, depth_topic, device, ignore_joint, json_logs)
+    stopping = []
+    for sig in (signal.SIGINT, signal.SIGTERM):
+        signal.signal(sig, lambda *_: stopping.append(True))
+    try:
+        live.start()
+        with RecordingWriter(output, meta) as writer:
+            while not stopping and (frames is None or len(writer) < frames):
+                frame = live.next(0.2)
+                if frame is not None:
+                    writer.add(frame.t, frame.depth, frame.joints)
+                    if len(writer) % 30 == 1:
+                        log.info("recorded %d frames", len(writer))
+        log.info("wrote %d frames to %s", len(writer), output)
+    except (_core.DeviceError, FileExistsError, ValueError) as e:
+        raise fail(str(e)) from None
+    finally:
+        live.stop()
+        bridge.close()
+        import rospy
+        rospy.signal_shutdown("baxter-guard record stopped")
