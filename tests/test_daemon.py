@@ -273,3 +273,17 @@ def test_no_ros_master_is_a_clear_error(ros_env, tmp_path):
     done = run_cli([*args, "--source", "ros"], env={**ros_env, "ROS_MASTER_URI": uri})
     assert done.returncode == 2, done.stderr[-3000:]
     assert f"no ROS master at {uri}" in " ".join(done.stderr.split())
+
+
+def test_sigterm_stops_cleanly(ros_env, test_robot, tmp_path):
+    """SIGTERM (how systemd stops a service) ends the daemon like SIGINT: exit 0, 'stopped' logged."""
+    robot = {"name": "test_dual_arm", "urdf": URDF_DIR / "test_dual_arm.urdf"}
+    args = write_inputs(tmp_path, robot, ANALYTIC, T_CAMERA_BASE)
+    daemon = DaemonProcess(["--source", "ros", "--depth-topic", DEPTH_TOPIC, "--metrics-interval", "0.2", *args], ros_env)
+    try:
+        daemon.wait_for(lambda r: "metrics" in r)  # up and looping
+        daemon.process.send_signal(signal.SIGTERM)
+        assert daemon.process.wait(15) == 0
+    finally:
+        daemon.stop()
+    assert any(r["message"] == "stopped" for r in daemon.records)
