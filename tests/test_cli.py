@@ -8,8 +8,6 @@ import sys
 import tomllib
 from pathlib import Path
 
-import numpy as np
-
 from baxter_guard.config import GuardConfig, config_from_dict
 
 SCRIPT = Path(sys.executable).parent / "baxter-guard"

@@ -8,7 +8,7 @@ from pathlib import Path
 
 import numpy as np
 
-from baxter_guard.result import ARMS, LABEL_NONE, LABEL_OBJECT, LABEL_OBSTACLE, LABEL_OTHER, LABEL_ROBOT
+from baxter_guard.result import ARMS, LABEL_OBJECT, LABEL_OBSTACLE, LABEL_OTHER, LABEL_ROBOT
 
 # RGB per label code; LABEL_NONE shows the depth image underneath.
 LABEL_COLOURS = {
