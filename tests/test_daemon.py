@@ -29,6 +29,7 @@ from test_ros_bridge import Peer, free_port, image_fields, ros_env, send_joints 
 pytestmark = pytest.mark.filterwarnings("ignore:notifyAll:DeprecationWarning")
 
 DEPTH_TOPIC = "/camera/depth/image_raw"
+HANGING_DAEMON = Path(__file__).with_name("hanging_daemon.py")
 SMALL = CameraConfig(width=64, height=48, fx=52.5, fy=52.5, cx=31.5, cy=23.5)
 ANALYTIC = CameraConfig(width=160, height=120, fx=131.25, fy=131.25, cx=79.5, cy=59.5)
 
@@ -36,10 +37,11 @@ ANALYTIC = CameraConfig(width=160, height=120, fx=131.25, fy=131.25, cx=79.5, cy
 class DaemonProcess:
     """`baxter-guard run ... --json-logs` in a subprocess; its log records collected as dicts."""
 
-    def __init__(self, args: list[str], env: dict):
-        code = "from baxter_guard.cli import main; main()"
-        self.process = subprocess.Popen([sys.executable, "-c", code, "run", "--json-logs", *args], env=env,
-                                        stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
+    def __init__(self, args: list[str], env: dict, launcher: list[str] | None = None):
+        launcher = launcher or ["-c", "from baxter_guard.cli import main; main()"]
+        self.process = subprocess.Popen([sys.executable, *launcher, "run", "--json-logs", *args], env=env,
+                                        stdin=subprocess.PIPE, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE,
+                                        text=True)
         self.records: list[dict] = []
         self.other: list[str] = []
         self._reader = threading.Thread(target=self._read, daemon=True)
@@ -67,7 +69,14 @@ class DaemonProcess:
             time.sleep(0.01)
         return self.records[i]
 
+    def tell(self, line: str) -> None:
+        """A line on the daemon's stdin (tests/hanging_daemon.py obeys `hang` and `resume`)."""
+        self.process.stdin.write(line + "\n")
+        self.process.stdin.flush()
+
     def stop(self) -> int:
+        if self.process.stdin and not self.process.stdin.closed:
+            self.process.stdin.close()
         if self.process.poll() is None:
             self.process.send_signal(signal.SIGINT)
         code = self.process.wait(15)
@@ -96,10 +105,11 @@ def write_inputs(directory: Path, robot: dict, camera: CameraConfig, T_camera_ba
 
 
 @contextmanager
-def running(args: list[str], env: dict, subscriptions: dict[str, str]):
+def running(args: list[str], env: dict, subscriptions: dict[str, str], launcher: list[str] | None = None):
     """A daemon with --source ros and a peer publishing joint states and depth and subscribed to
     `subscriptions` (topic: type)."""
-    daemon = DaemonProcess(["--source", "ros", "--depth-topic", DEPTH_TOPIC, "--metrics-interval", "0.2", *args], env)
+    daemon = DaemonProcess(["--source", "ros", "--depth-topic", DEPTH_TOPIC, "--metrics-interval", "0.2", *args], env,
+                           launcher)
     peer = Peer(env)
     try:
         peer("advertise", "/robot/joint_states", type="sensor_msgs/JointState")
@@ -116,22 +126,32 @@ def fresh_edge(record: dict) -> bool:
     return record.get("watchdog", {}).get("stale") is False
 
 
+def stale_edge(record: dict) -> bool:
+    return record.get("watchdog", {}).get("stale") is True
+
+
+def stream_inputs(peer: Peer, names, until, seconds: float = 10.0, depth: bool = True) -> None:
+    """Zero joint states (and empty SMALL depth images) at about 50 Hz until `until()` or `seconds`."""
+    empty = np.zeros((SMALL.height, SMALL.width), np.uint16)
+    deadline = time.monotonic() + seconds
+    while not until() and time.monotonic() < deadline:
+        stamp = time.time()
+        send_joints(peer, stamp, names, np.zeros(len(names)))
+        if depth:
+            peer("publish", DEPTH_TOPIC, fields=image_fields(stamp, empty, "16UC1"))
+        time.sleep(0.02)
+
+
 def test_watchdog_zero_velocity_and_stale_flag(ros_env, baxter, tmp_path):
     names = baxter.joint_names
     args = write_inputs(tmp_path, {"name": "baxter"}, SMALL, default_T_camera_base()) + ["--command"]
     commands = [f"/robot/limb/{arm}/joint_command" for arm in ("left", "right")]
     subscriptions = {"/baxter_guard/stale": "std_msgs/Bool", **{c: "baxter_core_msgs/JointCommand" for c in commands}}
-    empty = np.zeros((SMALL.height, SMALL.width), np.uint16)
-
-    def stream(until, seconds: float = 10.0):
-        deadline = time.monotonic() + seconds
-        while not until() and time.monotonic() < deadline:
-            stamp = time.time()
-            send_joints(peer, stamp, names, np.zeros(len(names)))
-            peer("publish", DEPTH_TOPIC, fields=image_fields(stamp, empty, "16UC1"))
-            time.sleep(0.02)
 
     with running(args, ros_env, subscriptions) as (daemon, peer):
+        def stream(until, seconds: float = 10.0):
+            stream_inputs(peer, names, until, seconds)
+
         stream(lambda: daemon.find(fresh_edge) is not None)
         daemon.wait_for(fresh_edge, timeout=0.1)
         started = time.monotonic()
@@ -153,13 +173,51 @@ def test_watchdog_zero_velocity_and_stale_flag(ros_env, baxter, tmp_path):
             last = take(peer, topic, 10**6, 0.0)[-1]
             assert last["mode"] == 2 and last["command"] == [0.0] * 7
             assert last["names"] == [f"{arm}_{j}" for j in ("s0", "s1", "e0", "e1", "w0", "w1", "w2")]
-        record = daemon.wait_for(lambda r: r.get("watchdog", {}).get("stale") is True, start=mark)
-        assert "arms stopped" in record["message"] and "newest joint state is" in record["message"]
+        record = daemon.wait_for(stale_edge, start=mark)
+        assert "arms stopped" in record["message"]
+        # the images stopped with the joint states: whichever limit is crossed first names the edge
+        assert "newest joint state is" in record["message"] or "no frame processed for" in record["message"]
 
         mark = len(daemon.records)
         stream(lambda: daemon.find(fresh_edge, mark) is not None)
         daemon.wait_for(fresh_edge, timeout=0.1, start=mark)
         assert take(peer, "/baxter_guard/stale", 1, 1.0)[0]["data"] is False  # (stale again once we stop)
+    assert daemon.process.returncode == 0
+
+
+def test_watchdog_timer_trips_while_the_frame_source_hangs(ros_env, baxter, tmp_path):
+    """A driver stuck inside its read blocks the daemon's step while joint states and frames keep
+    coming; the watchdog's own timer must stop the arms once perception is 3 frames behind (frames
+    skipped unread, or none processed for 3 frame periods: 100 ms at 30 Hz), stay stale while
+    hung, and the daemon resume by itself after."""
+    names = baxter.joint_names
+    args = write_inputs(tmp_path, {"name": "baxter"}, SMALL, default_T_camera_base()) + ["--command"]
+    command = "/robot/limb/left/joint_command"
+    subscriptions = {"/baxter_guard/stale": "std_msgs/Bool", command: "baxter_core_msgs/JointCommand"}
+    with running(args, ros_env, subscriptions, launcher=[str(HANGING_DAEMON)]) as (daemon, peer):
+        for attempt in range(2):  # the second time after resuming by itself
+            mark = len(daemon.records)
+            stream_inputs(peer, names, lambda: daemon.find(fresh_edge, mark) is not None)
+            daemon.wait_for(fresh_edge, timeout=0.1, start=mark)
+            stream_inputs(peer, names, lambda: False, 0.2)
+            assert take(peer, "/baxter_guard/stale", 10**6, 0.0)[-1]["data"] is False
+            assert take(peer, command, 10**6, 0.0), "no command while fresh"
+
+            mark = len(daemon.records)
+            daemon.tell("hang")
+            hung = time.monotonic()
+            stream_inputs(peer, names, lambda: daemon.find(stale_edge, mark) is not None, 2.0)
+            latency = time.monotonic() - hung
+            record = daemon.wait_for(stale_edge, timeout=0.1, start=mark)
+            assert "arms stopped" in record["message"], record
+            assert "no frame processed for" in record["message"] or "frames behind" in record["message"], record
+            assert latency < 0.2, f"stale {latency * 1000:.0f} ms after the read hung"
+            assert take(peer, "/baxter_guard/stale", 10**6, 0.5)[-1]["data"] is True
+            assert take(peer, command, 10**6, 0.0)[-1]["command"] == [0.0] * 7
+            mark = len(daemon.records)
+            stream_inputs(peer, names, lambda: False, 0.6)
+            assert daemon.find(fresh_edge, mark) is None, "fresh again although no frame was processed"
+            daemon.tell("resume")
     assert daemon.process.returncode == 0
 
 

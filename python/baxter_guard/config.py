@@ -37,6 +37,7 @@ class CameraConfig(_Section):
     depth_unit_m: float = Field(0.001, gt=0, description="metres per depth-image unit (OpenNI: millimetres)")
     min_depth_m: float = Field(0.5, ge=0, description="readings nearer than this are treated as no reading")
     max_depth_m: float = Field(4.0, gt=0, description="readings farther than this are treated as no reading")
+    fps: int = Field(30, gt=0, le=240, description="frames a second the camera delivers (the OpenNI2 mode asked for)")
 
     @model_validator(mode="after")
     def _range(self) -> CameraConfig:
@@ -105,6 +106,16 @@ class AvoidanceConfig(_Section):
         return self
 
 
+class WatchdogConfig(_Section):
+    """When the daemon's output is stale (issue 6): it then commands zero velocity and says so."""
+
+    max_joint_state_age_s: float = Field(0.1, gt=0, description="the newest joint state may be this old")
+    max_frames_behind: int = Field(
+        2, ge=0,
+        description="perception may be this many frames behind: frames skipped unprocessed, or no frame "
+        "processed for more than this many + 1 frame periods (1 / camera.fps)")
+
+
 class MethodConfig(_Section):
     """Which self-identification runs: the paper's ('proposed') or its ref. [15] ('previous')."""
 
@@ -133,6 +144,7 @@ class GuardConfig(_Section):
     obstacles: ObstacleConfig = ObstacleConfig()
     collision: CollisionConfig = CollisionConfig()
     avoidance: AvoidanceConfig = AvoidanceConfig()
+    watchdog: WatchdogConfig = WatchdogConfig()
     method: MethodConfig = MethodConfig()
 
 

@@ -45,7 +45,7 @@ def load_live_setup(config: Path | None, calibration: Path, source: FrameSourceN
         device = None
         if source is FrameSourceName.openni2:
             options = _core.OpenNI2Options()
-            options.width, options.height = effective.camera.width, effective.camera.height
+            options.width, options.height, options.fps = effective.camera.width, effective.camera.height, effective.camera.fps
             device = _core.OpenNI2Source(uri, options)  # ValueError for a depth mode OpenNI2 lacks
     except (CalibrationError, RobotFilesError, ValueError) as e:
         raise fail(str(e)) from None

@@ -48,7 +48,7 @@ class Daemon:
         self.config, self.bridge, self.guard = config, bridge, guard
         self.controllers = dict(controllers or {})
         self.frame_source, self.command, self.output = frame_source, bool(command), output
-        self.watchdog = watchdog or Watchdog()
+        self.watchdog = watchdog or Watchdog.from_config(config)
         self.poll_s, self.metrics_interval_s = float(poll_s), float(metrics_interval_s)
         self.watchdog_period_s = float(watchdog_period_s)
         self.T_base_camera = invert_transform(guard.T_camera_base)
@@ -58,6 +58,7 @@ class Daemon:
         self._state = WatchdogState(stale=True)
         self._controllers_ready = False
         self._dropped_at_frame = 0
+        self._processed_at: float | None = None  # monotonic time of the last processed frame
         self._metrics = Metrics(time.monotonic())
         self._results = None
 
@@ -76,8 +77,10 @@ class Daemon:
         commanding, zero velocity (once on the edge: Baxter keeps the last velocity command
         for a short timeout only, so repeating it is harmless but not needed)."""
         with self._lock:
+            now = time.monotonic()
             behind = self.frame_source.dropped - self._dropped_at_frame
-            state = self.watchdog.update(time.monotonic(), self.bridge.joint_state_age(), behind, self.frame_source.ok)
+            result_age = None if self._processed_at is None else now - self._processed_at
+            state = self.watchdog.update(now, self.bridge.joint_state_age(), behind, self.frame_source.ok, result_age)
             self._state = state
             if state.changed:
                 if state.stale:
@@ -114,6 +117,7 @@ class Daemon:
         if frame is not None:
             started = time.perf_counter()
             result = self.guard.step(frame.depth, frame.joints, frame.t)
+            self._processed_at = time.monotonic()
             self.check_watchdog()
             self._dropped_at_frame = self.frame_source.dropped
             self._write_result(result)  # before publishing: a subscriber's frame is on file already
