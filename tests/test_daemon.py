@@ -158,6 +158,9 @@ def test_watchdog_zero_velocity_and_stale_flag(ros_env, baxter, tmp_path):
         stream(lambda: time.monotonic() - started > 0.3)
         assert take(peer, "/baxter_guard/stale", 10**6, 0.0)[-1]["data"] is False
         assert len(take(peer, commands[0], 10**6, 0.0)) > 0  # the controller commands while fresh
+        metrics = daemon.wait_for(lambda r: r.get("metrics", {}).get("frames", 0) > 0)["metrics"]
+        # stamped by the peer just before publishing: the latency is transport plus processing
+        assert 0 < metrics["processing_ms_p50"] <= metrics["latency_ms_p50"] < 500, metrics
         take(peer, commands[1], 10**6, 0.0)
 
         mark = len(daemon.records)

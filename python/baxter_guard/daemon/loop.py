@@ -124,7 +124,7 @@ class Daemon:
             self.bridge.publish(result, frame.depth, self.T_base_camera)
             if self.command:
                 self._command_arms(frame, result)
-            self._metrics.frame(time.perf_counter() - started)
+            self._metrics.frame(time.time() - frame.t, time.perf_counter() - started)
         else:
             self.check_watchdog()
         now = time.monotonic()
