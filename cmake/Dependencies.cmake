@@ -29,7 +29,11 @@ target_compile_definitions(baxter_guard_thirdparty INTERFACE ${PCL_DEFINITIONS})
 find_library(PCL_IO_LIBRARY NAMES pcl_io HINTS ${PCL_LIBRARY_DIRS} REQUIRED)
 find_library(OPENNI2_LIBRARY NAMES OpenNI2 REQUIRED)
 find_path(OPENNI2_INCLUDE_DIR OpenNI.h PATH_SUFFIXES openni2 REQUIRED)
+# libfreenect (Kinect v1 on USB). Debian's libfreenect-bin puts a drop-in replacement, fakenect,
+# in <libdir>/fakenect/: the same soname, so one build runs on a device or on a recorded dump.
+find_library(FREENECT_LIBRARY NAMES freenect REQUIRED)
+find_path(FREENECT_INCLUDE_DIR libfreenect.h PATH_SUFFIXES libfreenect REQUIRED)
 add_library(baxter_guard_thirdparty_io INTERFACE)
-target_include_directories(baxter_guard_thirdparty_io SYSTEM INTERFACE ${OPENNI2_INCLUDE_DIR})
+target_include_directories(baxter_guard_thirdparty_io SYSTEM INTERFACE ${OPENNI2_INCLUDE_DIR} ${FREENECT_INCLUDE_DIR})
 target_link_libraries(baxter_guard_thirdparty_io INTERFACE
-  baxter_guard_thirdparty ${PCL_IO_LIBRARY} ${OPENNI2_LIBRARY})
+  baxter_guard_thirdparty ${PCL_IO_LIBRARY} ${OPENNI2_LIBRARY} ${FREENECT_LIBRARY})

@@ -18,8 +18,11 @@ target_include_directories(baxter_guard_core PUBLIC ${PROJECT_SOURCE_DIR}/cpp)
 target_link_libraries(baxter_guard_core PUBLIC baxter_guard_thirdparty)
 target_compile_options(baxter_guard_core PRIVATE -Wall -Wextra -Wpedantic -Wshadow -Werror)
 
-# Frame sources on PCL's io component (OpenNI2, VTK): a library of its own so the core stays free of them.
+# Frame sources on PCL's io component (OpenNI2, VTK) and libfreenect: a library of its own so the
+# core stays free of them.
 add_library(baxter_guard_io STATIC
+  io/freenect_source.cpp
+  io/kinect_raw.cpp
   io/openni2_source.cpp
   io/supervised_source.cpp
 )

@@ -1,5 +1,8 @@
-// Bindings of the io area: the OpenNI2 depth source and the latest-frame buffer behind it.
+// Bindings of the io area: the OpenNI2 and libfreenect depth sources, the latest-frame buffer
+// behind them, and the Kinect v1 raw-depth model.
 
+#include "baxter_guard/io/freenect_source.hpp"
+#include "baxter_guard/io/kinect_raw.hpp"
 #include "baxter_guard/io/openni2_source.hpp"
 #include "bindings/numpy_checks.hpp"
 
@@ -12,6 +15,10 @@ namespace baxter_guard::bindings {
 namespace {
 
 using io::DepthFrame;
+using io::FreenectDepth;
+using io::FreenectOptions;
+using io::FreenectSource;
+using io::KinectRawModel;
 using io::LatestFrame;
 using io::OpenNI2Options;
 using io::OpenNI2Source;
@@ -67,20 +74,67 @@ struct PyLatestFrame {
   ConsumerFrame consumer;
 };
 
+/// A source with the consumer-side frame its waits swap with.
+template <typename Source>
 struct PySource {
-  PySource(const std::string& uri, const OpenNI2Options& options, OpenNI2Source::StateCallback on_state)
-      : source(uri, options, std::move(on_state)) {}
-  OpenNI2Source source;
+  template <typename... Args>
+  explicit PySource(Args&&... args) : source(std::forward<Args>(args)...) {}
+  Source source;
   ConsumerFrame consumer;
 };
 
 /// Deletes a source with the GIL released, so that its threads can finish a Python callback.
 struct ReleaseGilDelete {
-  void operator()(PySource* p) const {
+  template <typename Source>
+  void operator()(PySource<Source>* p) const {
     py::gil_scoped_release nogil;
     delete p;
   }
 };
+
+template <typename Source>
+using SourceHolder = std::unique_ptr<PySource<Source>, ReleaseGilDelete>;
+
+/// on_state(state, reason) held for C++ threads; an empty callback for None.
+io::SupervisedSource::StateCallback stateCallback(const py::object& on_state) {
+  if (on_state.is_none()) return {};
+  auto held = std::make_shared<PyStateCallback>(PyStateCallback{on_state});
+  return [held](SourceState s, const std::string& why) { (*held)(s, why); };
+}
+
+/// start/stop/wait and the counters every supervised source has.
+template <typename Source>
+void bindSourceMethods(py::class_<PySource<Source>, SourceHolder<Source>>& cls) {
+  using Self = PySource<Source>;
+  cls.def(
+         "start", [](Self& self) { self.source.start(); }, py::call_guard<py::gil_scoped_release>(),
+         "Opens the device and streams; DeviceError (a RuntimeError) naming the device if it cannot.")
+      .def(
+          "stop", [](Self& self) { self.source.stop(); }, py::call_guard<py::gil_scoped_release>(),
+          "Stops streaming; idempotent.")
+      .def(
+          "wait",
+          [](Self& self, double timeout_s) {
+            return self.consumer.take([&](DepthFrame& f) { return self.source.wait(f, timeout_s); });
+          },
+          py::arg("timeout_s"), "(depth (H, W) uint16 mm, t Unix seconds, seq) of the newest frame, or None.")
+      .def_property_readonly("state", [](const Self& s) { return s.source.state(); })
+      .def_property_readonly("received", [](const Self& s) { return s.source.stats().received; })
+      .def_property_readonly("dropped", [](const Self& s) { return s.source.stats().dropped; })
+      .def_property_readonly("reconnects", [](const Self& s) { return s.source.stats().reconnects; });
+}
+
+/// A uint16 array of the shape of `a` filled by `f(element)`, computed without the GIL.
+template <typename In, int Flags, typename F>
+py::array_t<std::uint16_t> mapped(const py::array_t<In, Flags>& a, F f) {
+  py::array_t<std::uint16_t> out(std::vector<py::ssize_t>(a.shape(), a.shape() + a.ndim()));
+  const In* in = a.data();
+  std::uint16_t* o = out.mutable_data();
+  const auto n = static_cast<std::size_t>(a.size());
+  py::gil_scoped_release nogil;
+  for (std::size_t i = 0; i < n; ++i) o[i] = f(in[i]);
+  return out;
+}
 
 }  // namespace
 
@@ -131,35 +185,58 @@ void bindIo(py::module_& m) {
       .def_readwrite("fps", &OpenNI2Options::fps)
       .def_readwrite("supervisor", &OpenNI2Options::supervisor);
 
-  py::class_<PySource, std::unique_ptr<PySource, ReleaseGilDelete>>(
-      m, "OpenNI2Source", "Depth frames from an OpenNI2 device or .oni file (pcl::io::OpenNI2Grabber).")
-      .def(py::init([](const std::string& uri, const OpenNI2Options& options, const py::object& on_state) {
-             OpenNI2Source::StateCallback callback;
-             if (!on_state.is_none()) {
-               auto held = std::make_shared<PyStateCallback>(PyStateCallback{on_state});
-               callback = [held](SourceState s, const std::string& why) { (*held)(s, why); };
-             }
-             return std::unique_ptr<PySource, ReleaseGilDelete>(new PySource(uri, options, std::move(callback)));
-           }),
-           py::arg("uri") = "", py::arg("options") = OpenNI2Options(), py::arg("on_state") = py::none(),
-           "uri: '' (any device), '#N', a device URI or a .oni path; on_state(state, reason) on every change.")
-      .def(
-          "start", [](PySource& self) { self.source.start(); }, py::call_guard<py::gil_scoped_release>(),
-          "Opens the device and streams; DeviceError (a RuntimeError) naming the URI if it cannot.")
-      .def(
-          "stop", [](PySource& self) { self.source.stop(); }, py::call_guard<py::gil_scoped_release>(),
-          "Stops streaming; idempotent.")
-      .def(
-          "wait",
-          [](PySource& self, double timeout_s) {
-            return self.consumer.take([&](DepthFrame& f) { return self.source.wait(f, timeout_s); });
-          },
-          py::arg("timeout_s"), "(depth (H, W) uint16 mm, t Unix seconds, seq) of the newest frame, or None.")
-      .def_property_readonly("uri", [](const PySource& s) { return s.source.uri(); })
-      .def_property_readonly("state", [](const PySource& s) { return s.source.state(); })
-      .def_property_readonly("received", [](const PySource& s) { return s.source.stats().received; })
-      .def_property_readonly("dropped", [](const PySource& s) { return s.source.stats().dropped; })
-      .def_property_readonly("reconnects", [](const PySource& s) { return s.source.stats().reconnects; });
+  using PyOpenNI2 = PySource<OpenNI2Source>;
+  py::class_<PyOpenNI2, SourceHolder<OpenNI2Source>> openni2(
+      m, "OpenNI2Source", "Depth frames from an OpenNI2 device or .oni file (pcl::io::OpenNI2Grabber).");
+  openni2.def(py::init([](const std::string& uri, const OpenNI2Options& options, const py::object& on_state) {
+                return SourceHolder<OpenNI2Source>(new PyOpenNI2(uri, options, stateCallback(on_state)));
+              }),
+              py::arg("uri") = "", py::arg("options") = OpenNI2Options(), py::arg("on_state") = py::none(),
+              "uri: '' (any device), '#N', a device URI or a .oni path; on_state(state, reason) on every change.")
+      .def_property_readonly("uri", [](const PyOpenNI2& s) { return s.source.uri(); });
+  bindSourceMethods(openni2);
+
+  py::enum_<FreenectDepth>(m, "FreenectDepth")
+      .value("MM", FreenectDepth::Millimetres)
+      .value("RAW", FreenectDepth::Raw)
+      .def("__str__", [](FreenectDepth d) { return io::toString(d); });
+
+  py::class_<FreenectOptions>(m, "FreenectOptions", "Device index, depth mode and reconnect policy of a FreenectSource.")
+      .def(py::init<>())
+      .def_readwrite("device_index", &FreenectOptions::device_index)
+      .def_readwrite("depth", &FreenectOptions::depth)
+      .def_readwrite("supervisor", &FreenectOptions::supervisor);
+
+  using PyFreenect = PySource<FreenectSource>;
+  py::class_<PyFreenect, SourceHolder<FreenectSource>> freenect(
+      m, "FreenectSource", "Depth frames (640x480 mm) from a Kinect v1 through libfreenect, or fakenect's replay.");
+  freenect.def(py::init([](const FreenectOptions& options, const py::object& on_state) {
+                 return SourceHolder<FreenectSource>(new PyFreenect(options, stateCallback(on_state)));
+               }),
+               py::arg("options") = FreenectOptions(), py::arg("on_state") = py::none(),
+               "on_state(state, reason) on every change; ValueError for a negative device index.")
+      .def_property_readonly("device_index", [](const PyFreenect& s) { return s.source.options().device_index; });
+  bindSourceMethods(freenect);
+
+  m.def("freenect_device_count", &io::freenectDeviceCount, py::call_guard<py::gil_scoped_release>(),
+        "Kinect v1 devices libfreenect sees on USB (fakenect: always 1); DeviceError if libfreenect cannot start.");
+  m.def("fakenect_path", &io::fakenectPath, "The dump fakenect replays (FAKENECT_PATH), or '' on the real libfreenect.");
+
+  m.attr("KINECT_RAW_NO_READING") = KinectRawModel::kNoReading;
+  m.def(
+      "kinect_raw_from_depth_m",
+      [](const py::array_t<double, py::array::c_style | py::array::forcecast>& z_m) {
+        return mapped(z_m, [](double z) { return KinectRawModel::rawFromDepthM(z); });
+      },
+      py::arg("z_m"),
+      "Kinect v1 raw 11-bit values (uint16, 2047 = no reading) nearest depths in metres (0/inf/NaN = no reading).");
+  m.def(
+      "kinect_depth_mm_from_raw",
+      [](const py::array_t<std::uint16_t, py::array::c_style | py::array::forcecast>& raw) {
+        const auto& table = KinectRawModel::depthMmTable();
+        return mapped(raw, [&table](std::uint16_t r) { return table[r & 0x7FF]; });
+      },
+      py::arg("raw"), "Millimetres (uint16, 0 = no reading) of raw values: the lookup FreenectSource applies.");
 }
 
 }  // namespace baxter_guard::bindings

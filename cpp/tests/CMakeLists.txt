@@ -11,10 +11,17 @@ foreach(name robot_model skeleton cloud roi kmeans sphere_model baselines)
   gtest_discover_tests(test_${name})
 endforeach()
 
-# Frame sources: linked against baxter_guard_io (PCL io, OpenNI2) instead of the core.
-foreach(name latest_frame supervised_source openni2_source)
+# Frame sources: linked against baxter_guard_io (PCL io, OpenNI2, libfreenect) instead of the core.
+foreach(name latest_frame supervised_source openni2_source freenect_source kinect_raw freenect_fakenect)
+  set(properties)
+  if(name STREQUAL "freenect_fakenect")
+    # Debian's fakenect: a drop-in libfreenect of the same soname, found before the real one.
+    get_filename_component(freenect_dir "${FREENECT_LIBRARY}" DIRECTORY)
+    set(properties PROPERTIES ENVIRONMENT "LD_LIBRARY_PATH=${freenect_dir}/fakenect")
+  endif()
   add_executable(test_${name} test_${name}.cpp)
   target_link_libraries(test_${name} PRIVATE baxter_guard_io GTest::gtest_main)
   target_compile_options(test_${name} PRIVATE -Wall -Wextra -Werror)
-  gtest_discover_tests(test_${name})
+  gtest_discover_tests(test_${name} ${properties})
 endforeach()
+
