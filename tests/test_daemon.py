@@ -35,11 +35,12 @@ ANALYTIC = CameraConfig(width=160, height=120, fx=131.25, fy=131.25, cx=79.5, cy
 
 
 class DaemonProcess:
-    """`baxter-guard run ... --json-logs` in a subprocess; its log records collected as dicts."""
+    """`baxter-guard run ... --json-logs` (or another live command) in a subprocess; its log
+    records collected as dicts."""
 
-    def __init__(self, args: list[str], env: dict, launcher: list[str] | None = None):
+    def __init__(self, args: list[str], env: dict, launcher: list[str] | None = None, command: str = "run"):
         launcher = launcher or ["-c", "from baxter_guard.cli import main; main()"]
-        self.process = subprocess.Popen([sys.executable, *launcher, "run", "--json-logs", *args], env=env,
+        self.process = subprocess.Popen([sys.executable, *launcher, command, "--json-logs", *args], env=env,
                                         stdin=subprocess.PIPE, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE,
                                         text=True)
         self.records: list[dict] = []

@@ -6,6 +6,8 @@
 #include "baxter_guard/io/openni2_source.hpp"
 #include "bindings/numpy_checks.hpp"
 
+#include <pybind11/stl.h>
+
 #include <algorithm>
 #include <chrono>
 #include <memory>
@@ -218,6 +220,8 @@ void bindIo(py::module_& m) {
       .def_property_readonly("device_index", [](const PyFreenect& s) { return s.source.options().device_index; });
   bindSourceMethods(freenect);
 
+  m.def("openni2_device_uris", &io::openni2DeviceUris, py::call_guard<py::gil_scoped_release>(),
+        "URIs of the OpenNI2 devices attached now; DeviceError if OpenNI2 cannot start.");
   m.def("freenect_device_count", &io::freenectDeviceCount, py::call_guard<py::gil_scoped_release>(),
         "Kinect v1 devices libfreenect sees on USB (fakenect: always 1); DeviceError if libfreenect cannot start.");
   m.def("fakenect_path", &io::fakenectPath, "The dump fakenect replays (FAKENECT_PATH), or '' on the real libfreenect.");

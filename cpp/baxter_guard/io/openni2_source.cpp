@@ -3,6 +3,7 @@
 #include <pcl/exceptions.h>
 #include <pcl/io/openni2_grabber.h>  // before the wrapper: defines HAVE_OPENNI2, which the wrapper tests
 #include <pcl/io/openni2/openni2_metadata_wrapper.h>
+#include <OpenNI.h>
 
 #include <algorithm>
 #include <cctype>
@@ -103,6 +104,16 @@ class GrabberStream : public DeviceStream {
 };
 
 }  // namespace
+
+std::vector<std::string> openni2DeviceUris() {
+  if (openni::OpenNI::initialize() != openni::STATUS_OK)
+    throw DeviceError(std::string("OpenNI2 could not start: ") + openni::OpenNI::getExtendedError());
+  openni::Array<openni::DeviceInfo> devices;
+  openni::OpenNI::enumerateDevices(&devices);
+  std::vector<std::string> uris;
+  for (int i = 0; i < devices.getSize(); ++i) uris.emplace_back(devices[i].getUri());
+  return uris;  // OpenNI2 stays initialised: shutting it down would end any grabber of this process
+}
 
 OpenNI2Source::OpenNI2Source(std::string uri, OpenNI2Options options, StateCallback on_state)
     : SupervisedSource(

@@ -6,6 +6,7 @@
 #include "baxter_guard/io/supervised_source.hpp"
 
 #include <string>
+#include <vector>
 
 namespace baxter_guard::io {
 
@@ -28,5 +29,8 @@ class OpenNI2Source : public SupervisedSource {
  private:
   std::string uri_;
 };
+
+/// URIs of the OpenNI2 devices attached now; DeviceError naming OpenNI2's reason if it cannot start.
+std::vector<std::string> openni2DeviceUris();
 
 }  // namespace baxter_guard::io

@@ -2,7 +2,8 @@
 
 from __future__ import annotations
 
-from baxter_guard.cli import bench, calibrate, config_cmd, demo, evaluate, record, replay, run, simulate, version  # noqa: F401  (they register on app)
+from baxter_guard.cli import (bench, calibrate, config_cmd, demo, evaluate, fakenect_dump, record, replay, run,  # noqa: F401
+                              simulate, sources, version)  # (they register on app)
 from baxter_guard.cli.app import app
 
 

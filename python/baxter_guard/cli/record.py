@@ -11,18 +11,39 @@ from typing import Annotated
 import typer
 
 from baxter_guard.cli.app import app, fail
-from baxter_guard.cli.run import FrameSourceName, connect_live, load_live_setup
+from baxter_guard.cli.run import (SOURCE_HELP, DeviceIndexOption, FreenectDepthName, FreenectDepthOption, FrameSourceName,
+                                  connect_live, load_live_setup)
 
 log = logging.getLogger("baxter_guard.record")
+
+
+def wait_for_joint_states(bridge, stopping: list, report_every_s: float = 5.0) -> bool:
+    """Block until the first joint state is in (frames before it could not be matched and would be
+    lost), logging what it waits for; False if stopped meanwhile."""
+    import time
+
+    from baxter_guard.ros.bridge import JOINT_STATES_TOPIC
+
+    next_report = time.monotonic()
+    while bridge.latest_joints() is None:
+        if stopping:
+            return False
+        if time.monotonic() >= next_report:
+            log.info("waiting for the first joint state on %s", JOINT_STATES_TOPIC)
+            next_report += report_every_s
+        time.sleep(0.02)
+    return True
 
 
 @app.command("record")
 def record_command(
     output: Annotated[Path, typer.Option("--output", "-o", help="Recording directory to write (must not exist).")],
     config: Annotated[Path, typer.Option("--config", "-c", help="TOML or YAML configuration file.")] = None,
-    source: Annotated[FrameSourceName, typer.Option(help="Where depth frames come from.")] = FrameSourceName.openni2,
+    source: Annotated[FrameSourceName, typer.Option(help=SOURCE_HELP)] = FrameSourceName.openni2,
     depth_topic: Annotated[str, typer.Option(help="sensor_msgs/Image topic for --source ros.")] = "/camera/depth/image_raw",
     uri: Annotated[str, typer.Option(help="OpenNI2 device URI or .oni file for --source openni2.")] = "",
+    device_index: DeviceIndexOption = 0,
+    freenect_depth: FreenectDepthOption = FreenectDepthName.mm,
     calibration: Annotated[Path, typer.Option(help="T_camera_base from `baxter-guard calibrate`.")] = Path("calibration.json"),
     frames: Annotated[int, typer.Option("--frames", "-n", min=1, help="Stop after this many frames (default: at SIGINT).")] = None,
     json_logs: Annotated[bool, typer.Option("--json-logs", help="Log JSON lines instead of text.")] = False,
@@ -34,11 +55,13 @@ def record_command(
     Example:
 
         baxter-guard record --config guard.toml --calibration calibration.json --source ros -o recordings/session1
+
+        baxter-guard record --source freenect -o recordings/kinect1   # a Kinect v1
     """
     from baxter_guard import _core
     from baxter_guard.recording import RecordingMeta, RecordingWriter
 
-    effective, robot, T_camera_base, device = load_live_setup(config, calibration, source, uri)
+    effective, robot, T_camera_base, device = load_live_setup(config, calibration, source, uri, device_index, freenect_depth)
     camera = effective.camera
     meta = RecordingMeta(width=camera.width, height=camera.height, fx=camera.fx, fy=camera.fy, cx=camera.cx, cy=camera.cy,
                          depth_unit_m=camera.depth_unit_m, T_camera_base=T_camera_base,
@@ -48,6 +71,8 @@ def record_command(
     for sig in (signal.SIGINT, signal.SIGTERM):
         signal.signal(sig, lambda *_: stopping.append(True))
     try:
+        if not wait_for_joint_states(bridge, stopping):
+            raise fail("stopped before the first joint state arrived: nothing recorded", code=1)
         live.start()
         with RecordingWriter(output, meta) as writer:
             while not stopping and (frames is None or len(writer) < frames):

@@ -18,6 +18,22 @@ from baxter_guard.robot import RobotFilesError
 class FrameSourceName(str, Enum):
     ros = "ros"
     openni2 = "openni2"
+    freenect = "freenect"
+
+
+class FreenectDepthName(str, Enum):
+    mm = "mm"
+    raw = "raw"
+
+
+SOURCE_HELP = ("Where depth frames come from: openni2 (PrimeSense/Xtion, .oni files), freenect (Kinect v1 through "
+               "libfreenect), ros (a sensor_msgs/Image topic). `baxter-guard sources` shows what works here.")
+DeviceIndexOption = Annotated[int, typer.Option(min=0, help="libfreenect device index for --source freenect.")]
+FreenectDepthOption = Annotated[FreenectDepthName, typer.Option(
+    help="--source freenect depth: mm (libfreenect converts with the Kinect's factory calibration) or raw (11-bit, "
+         "converted by the nominal Kinect model; the only mode fakenect replays).")]
+FREENECT_SIZE = (640, 480)
+DEVICE_LABELS = {FrameSourceName.openni2: "OpenNI2", FrameSourceName.freenect: "libfreenect"}
 
 
 def urdf_joint_names(urdf: Path) -> list[str]:
@@ -25,10 +41,46 @@ def urdf_joint_names(urdf: Path) -> list[str]:
     return [j.get("name") for j in ET.parse(urdf).getroot().iter("joint")]
 
 
-def load_live_setup(config: Path | None, calibration: Path, source: FrameSourceName, uri: str):
-    """The effective configuration, the robot, T_camera_base and (for OpenNI2) the unopened
-    device, or a CLI error naming what is wrong."""
+def log_source_state(label: str):
+    """An on_state callback logging a device source's state changes (lost: warning)."""
+    import logging
+
     from baxter_guard import _core
+
+    source_log = logging.getLogger("baxter_guard.source")
+
+    def on_state(state, reason: str) -> None:
+        level = logging.WARNING if state == _core.SourceState.LOST else logging.INFO
+        source_log.log(level, "%s source %s: %s", label, state, reason, extra={"source": {"state": str(state)}})
+
+    return on_state
+
+
+def open_device(source: FrameSourceName, camera, uri: str, device_index: int, freenect_depth: FreenectDepthName):
+    """The unopened `_core` device source for --source openni2/freenect (None for ros), logging its
+    state changes; ValueError for a depth mode the device lacks."""
+    from baxter_guard import _core
+
+    if source is FrameSourceName.openni2:
+        options = _core.OpenNI2Options()
+        options.width, options.height, options.fps = camera.width, camera.height, camera.fps
+        return _core.OpenNI2Source(uri, options, log_source_state(DEVICE_LABELS[source]))
+    if source is FrameSourceName.freenect:
+        if (camera.width, camera.height) != FREENECT_SIZE or camera.fps != 30:
+            raise ValueError(f"--source freenect delivers 640x480 at 30 fps; the configuration's camera is "
+                             f"{camera.width}x{camera.height} at {camera.fps} fps (camera.width/height/fps)")
+        options = _core.FreenectOptions()
+        options.device_index = device_index
+        options.depth = _core.FreenectDepth.RAW if freenect_depth is FreenectDepthName.raw else _core.FreenectDepth.MM
+        return _core.FreenectSource(options, log_source_state(DEVICE_LABELS[source]))
+    return None
+
+
+
+def load_live_setup(config: Path | None, calibration: Path, source: FrameSourceName, uri: str, device_index: int = 0,
+                    freenect_depth: FreenectDepthName = FreenectDepthName.mm):
+    """The effective configuration, the robot, T_camera_base and (for a device source) the
+    unopened device, or a CLI error naming what is wrong."""
     from baxter_guard.calibration import CalibrationError, load_calibration
     from baxter_guard.robot import load_robot
 
@@ -42,11 +94,7 @@ def load_live_setup(config: Path | None, calibration: Path, source: FrameSourceN
     try:
         T_camera_base = load_calibration(calibration).T_camera_base
         robot = load_robot(effective.robot, effective.skeleton.spacing_m)
-        device = None
-        if source is FrameSourceName.openni2:
-            options = _core.OpenNI2Options()
-            options.width, options.height, options.fps = effective.camera.width, effective.camera.height, effective.camera.fps
-            device = _core.OpenNI2Source(uri, options)  # ValueError for a depth mode OpenNI2 lacks
+        device = open_device(source, effective.camera, uri, device_index, freenect_depth)
     except (CalibrationError, RobotFilesError, ValueError) as e:
         raise fail(str(e)) from None
     return effective, robot, T_camera_base, device
@@ -58,7 +106,7 @@ def connect_live(effective, robot, source: FrameSourceName, depth_topic: str, de
     import rosgraph
 
     from baxter_guard.daemon.logs import configure_logging
-    from baxter_guard.daemon.sources import OpenNI2Frames, RosFrames
+    from baxter_guard.daemon.sources import DeviceFrames, RosFrames
     from baxter_guard.ros import RosBridge, init_node
 
     ignored = set(ignore_joint or ()) | (set(urdf_joint_names(robot.urdf_path)) - set(robot.joint_names))
@@ -68,16 +116,18 @@ def connect_live(effective, robot, source: FrameSourceName, depth_topic: str, de
     configure_logging(json_logs)  # after rospy's own logging set-up
     bridge = RosBridge(robot.joint_names, effective.camera, depth_topic=depth_topic if source is FrameSourceName.ros else None,
                        ignored_joints=sorted(ignored), command=command, arm_joints=arm_joints or {})
-    return bridge, (RosFrames(bridge) if device is None else OpenNI2Frames(device, bridge))
+    return bridge, (RosFrames(bridge) if device is None else DeviceFrames(device, bridge, DEVICE_LABELS[source]))
 
 
 @app.command("run")
 def run_command(
     config: Annotated[Path, typer.Option("--config", "-c", help="TOML or YAML configuration file.")] = None,
-    source: Annotated[FrameSourceName, typer.Option(help="Where depth frames come from.")] = FrameSourceName.openni2,
+    source: Annotated[FrameSourceName, typer.Option(help=SOURCE_HELP)] = FrameSourceName.openni2,
     depth_topic: Annotated[str, typer.Option(help="sensor_msgs/Image topic (16UC1 or 32FC1) for --source ros.")]
         = "/camera/depth/image_raw",
     uri: Annotated[str, typer.Option(help="OpenNI2 device URI or .oni file for --source openni2; '' = any device.")] = "",
+    device_index: DeviceIndexOption = 0,
+    freenect_depth: FreenectDepthOption = FreenectDepthName.mm,
     calibration: Annotated[Path, typer.Option(help="T_camera_base from `baxter-guard calibrate`.")] = Path("calibration.json"),
     command: Annotated[bool, typer.Option("--command", help="Send the avoidance joint velocities to "
                                           "/robot/limb/<arm>/joint_command (off by default).")] = False,
@@ -96,13 +146,15 @@ def run_command(
     Example:
 
         baxter-guard run --config guard.toml --calibration calibration.json --source openni2 --command -o runs/today
+
+        baxter-guard run --config guard.toml --source freenect --device-index 0   # a Kinect v1
     """
     from baxter_guard import _core
     from baxter_guard.control.arms import arm_controllers
     from baxter_guard.daemon.loop import Daemon
     from baxter_guard.guard import Guard
 
-    effective, robot, T_camera_base, device = load_live_setup(config, calibration, source, uri)
+    effective, robot, T_camera_base, device = load_live_setup(config, calibration, source, uri, device_index, freenect_depth)
     try:
         guard = Guard(effective, robot, T_camera_base=T_camera_base)
         controllers = arm_controllers(robot, effective.avoidance, 1.0 / rate) if command else None

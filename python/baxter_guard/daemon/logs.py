@@ -7,7 +7,7 @@ import json
 import logging
 import sys
 
-STRUCTURED_FIELDS = ("metrics", "watchdog")
+STRUCTURED_FIELDS = ("metrics", "watchdog", "source")
 
 
 class JsonFormatter(logging.Formatter):

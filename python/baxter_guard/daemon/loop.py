@@ -32,7 +32,7 @@ log = logging.getLogger(__name__)
 
 
 class Daemon:
-    """One guard on live inputs. `frame_source` is a `sources.RosFrames` or `sources.OpenNI2Frames`
+    """One guard on live inputs. `frame_source` is a `sources.RosFrames` or `sources.DeviceFrames`
     (anything with start/stop/next(timeout_s)/dropped/ok). With `command`, the arms of
     `controllers` get the control law's joint velocities while the watchdog says fresh, and zero
     velocity (`bridge.stop_all`) the moment it says stale."""

@@ -1,6 +1,6 @@
 """Frame sources of the daemon: depth images from a ROS topic (matched to joint states by the
-bridge) or from an OpenNI2 device, matched to the bridge's joint states by timestamp. Both give
-`Frame`s and say whether they still deliver (the watchdog's "frame source lost")."""
+bridge) or from a device (OpenNI2 or libfreenect), matched to the bridge's joint states by
+timestamp. Both give `Frame`s and say whether they still deliver (the watchdog's "frame source lost")."""
 
 from __future__ import annotations
 
@@ -52,17 +52,20 @@ class RosFrames:
         return self._last is not None and self._clock() - self._last <= self.lost_after_s
 
 
-class OpenNI2Frames:
-    """Frames from an `_core.OpenNI2Source` (latest frame wins, its own thread), each with the
-    bridge's joint state nearest its stamp; a frame without one is skipped and counted in the
-    bridge's rejections. Lost while the source is not streaming or no frame came for lost_after_s."""
+class DeviceFrames:
+    """Frames from an `_core.OpenNI2Source` or `_core.FreenectSource` (latest frame wins, its own
+    thread), each with the bridge's joint state nearest its stamp; a frame without one is skipped
+    and counted in the bridge's rejections as a `label` frame. Lost while the source is not
+    streaming or no frame came for lost_after_s."""
 
-    def __init__(self, source, bridge: RosBridge, lost_after_s: float = 0.5, clock: Callable[[], float] = time.monotonic):
-        self.source, self.bridge, self.lost_after_s, self._clock = source, bridge, float(lost_after_s), clock
+    def __init__(self, source, bridge: RosBridge, label: str, lost_after_s: float = 0.5,
+                 clock: Callable[[], float] = time.monotonic):
+        self.source, self.bridge, self.label = source, bridge, label
+        self.lost_after_s, self._clock = float(lost_after_s), clock
         self._last: float | None = None
 
     def start(self) -> None:
-        """Open the device; `_core.DeviceError` naming the URI when there is none."""
+        """Open the device; `_core.DeviceError` naming it when there is none."""
         self.source.start()
 
     def stop(self) -> None:
@@ -76,7 +79,7 @@ class OpenNI2Frames:
         self._last = self._clock()
         match = self.bridge.joints_at(t)
         if match is None:
-            self.bridge.rejected("OpenNI2 frame", ValueError(
+            self.bridge.rejected(f"{self.label} frame", ValueError(
                 f"no joint state within {self.bridge.match_tolerance_s} s of the frame stamp {t:.6f}"))
             return None
         return Frame(t, depth, match[1])
