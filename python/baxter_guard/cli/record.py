@@ -11,8 +11,8 @@ from typing import Annotated
 import typer
 
 from baxter_guard.cli.app import app, fail
-from baxter_guard.cli.run import (SOURCE_HELP, DeviceIndexOption, FreenectDepthName, FreenectDepthOption, FrameSourceName,
-                                  connect_live, load_live_setup)
+from baxter_guard.cli.live import (SOURCE_HELP, DeviceIndexOption, FreenectDepthName, FreenectDepthOption, FrameSourceName,
+                                   connect_live, load_live_setup)
 
 log = logging.getLogger("baxter_guard.record")
 
