@@ -290,10 +290,16 @@ def test_malformed_messages_are_skipped_and_reported(analytic_run, test_robot):
     t = 200.0
     send_joints(peer, t, [*names, "bogus_joint"], [*first.joints, 0.0])
     send_joints(peer, t, names, first.joints)
-    peer("publish", DEPTH_TOPIC, fields=image_fields(t, np.zeros((ANALYTIC.height, ANALYTIC.width * 3), np.uint8), "rgb8"))
-    peer("publish", DEPTH_TOPIC, fields=image_fields(t, np.zeros((10, 10), np.uint16), "16UC1"))
     mark = len(daemon.records)
-    metrics = daemon.wait_for(lambda r: "metrics" in r and r["metrics"]["rejected_total"] >= 3, start=mark)["metrics"]
+
+    def rejected_at_least(n: int) -> dict:
+        return daemon.wait_for(lambda r: "metrics" in r and r["metrics"]["rejected_total"] >= n, start=mark)["metrics"]
+
+    # one image at a time: the depth subscription keeps only the newest message (queue_size=1)
+    peer("publish", DEPTH_TOPIC, fields=image_fields(t, np.zeros((ANALYTIC.height, ANALYTIC.width * 3), np.uint8), "rgb8"))
+    rejected_at_least(2)
+    peer("publish", DEPTH_TOPIC, fields=image_fields(t, np.zeros((10, 10), np.uint16), "16UC1"))
+    metrics = rejected_at_least(3)
     assert metrics["rejected"] == {"joint state": 1, "depth image": 2}
     messages = " ".join(r["message"] for r in daemon.records)
     assert "unknown joints ['bogus_joint']" in messages and "'rgb8' is not one of" in messages  # the bridge logs

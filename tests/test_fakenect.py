@@ -8,6 +8,8 @@ from __future__ import annotations
 import json
 import shutil
 import signal
+import subprocess
+import sys
 import time
 from pathlib import Path
 
@@ -221,3 +223,26 @@ def test_daemon_under_fakenect_matches_replay(ros_env, recording, test_robot, tm
     for p, line in zip(tail, lines[-len(GAPS_M):]):
         d = line["arms"]["left"]["distance"]
         assert (np.isnan(p) and d is None) or p == pytest.approx(d, abs=1e-9)
+
+
+def test_sources_says_what_works_here(ros_env, tmp_path):
+    """`baxter-guard sources --json`: no sensor on this machine; fakenect stands in for a Kinect; the
+    test's ROS master is found, an absent one is named."""
+    def statuses(env: dict) -> dict[str, dict]:
+        done = subprocess.run([sys.executable, "-c", "from baxter_guard.cli import main; main()", "sources", "--json"],
+                              env=env, capture_output=True, text=True, timeout=60)
+        assert done.returncode == 0, done.stderr
+        return {s["name"]: s for s in json.loads(done.stdout)}
+
+    here = statuses(ros_env)
+    assert list(here) == ["openni2", "freenect", "ros"]
+    assert here["ros"]["available"] and ros_env["ROS_MASTER_URI"] in here["ros"]["detail"]
+    if _core.freenect_device_count() == 0:
+        assert not here["freenect"]["available"] and "no Kinect v1 on USB" in here["freenect"]["detail"]
+    if not _core.openni2_device_uris():
+        assert not here["openni2"]["available"] and "no OpenNI2 device attached" in here["openni2"]["detail"]
+
+    (tmp_path / "dump").mkdir()
+    faked = statuses({**fakenect_env(ros_env, tmp_path / "dump"), "ROS_MASTER_URI": "http://127.0.0.1:9"})
+    assert faked["freenect"]["available"] and f"fakenect replaying {tmp_path / 'dump'}" in faked["freenect"]["detail"]
+    assert not faked["ros"]["available"] and "no ROS master at http://127.0.0.1:9" in faked["ros"]["detail"]
