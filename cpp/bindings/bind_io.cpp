@@ -46,7 +46,7 @@ struct PyStateCallback {
     try {
       fn(state, reason);
     } catch (py::error_already_set& e) {
-      e.discard_as_unraisable("baxter_guard OpenNI2Source state callback");
+      e.discard_as_unraisable("baxter_guard frame source state callback");
     }
   }
 };
