@@ -189,6 +189,16 @@ def test_sphere_filter_eq_10_over_three_frames_and_the_min_points_rule():
         assert counts.tolist() == [25, 5]
 
 
+def test_sphere_raw_radius_is_the_quantile_distance():
+    centres = np.zeros((2, 3))
+    distances = np.random.default_rng(3).permutation(np.arange(1, 21) / 100.0)  # 0.01 .. 0.20 m, shuffled
+    points = np.concatenate([np.column_stack([distances, np.zeros(20), np.zeros(20)]), [[0.0, 0.3, 0.0]]])
+    k_star = np.array([0] * 20 + [1])
+    for q, expected in ((1.0, 0.20), (0.75, 0.15), (0.5, 0.10), (0.01, 0.01)):
+        radii, _ = update_spheres(points, k_star, centres, np.zeros(2), 0.0, 1, q)
+        assert radii == pytest.approx([expected, 0.3], abs=1e-15)  # the ceil(20 q)-th smallest; one point is itself
+
+
 # --- stage 9: collision pair and filter (§3.5, eq. 13) -------------------------------------------
 
 

@@ -115,6 +115,9 @@ def test_method_config():
     assert method_config(CONFIG, "proposed") == CONFIG
     previous = method_config(CONFIG, "previous")
     assert previous.method.name == "previous" and previous.roi.radius_m == CONFIG.roi.radius_m
+    paper_radius = method_config(CONFIG, "proposed-max-radius")
+    assert paper_radius.method.name == "proposed" and paper_radius.sphere_model.radius_quantile == 1.0
+    assert CONFIG.sphere_model.radius_quantile == 0.75
     large = method_config(CONFIG, "previous-large")
     assert large.method.name == "previous" and large.roi.radius_m == 2 * CONFIG.roi.radius_m
     assert CONFIG.method.name == "proposed" and CONFIG.roi.radius_m == 0.4  # not modified in place
@@ -137,7 +140,7 @@ def test_previous_large_doubles_the_roi(tmp_path, test_robot):
         roi_points[method] = result.roi_points
     hand_points = int(((frame["truth_labels"] == LABEL_OBSTACLE) & (frame["depth"] > 0)).sum())
     assert hand_points > 300
-    assert roi_points["previous"] == roi_points["proposed"]
+    assert roi_points["previous"] == roi_points["proposed"] == roi_points["proposed-max-radius"]
     assert abs(roi_points["previous-large"] - roi_points["previous"] - hand_points) <= 3
 
 

@@ -53,6 +53,7 @@ void bindPerception(py::module_& m) {
       .def_readwrite("sphere_filter", &PipelineConfig::sphere_filter)
       .def_readwrite("sphere_min_points", &PipelineConfig::sphere_min_points)
       .def_readwrite("sphere_initial_radius_m", &PipelineConfig::sphere_initial_radius_m)
+      .def_readwrite("sphere_radius_quantile", &PipelineConfig::sphere_radius_quantile)
       .def_readwrite("object_radius_m", &PipelineConfig::object_radius_m)
       .def_readwrite("obstacle_radius_m", &PipelineConfig::obstacle_radius_m)
       .def_readwrite("collision_filter", &PipelineConfig::collision_filter)

@@ -26,6 +26,26 @@ TEST(SphereModel, Equation10AndMinimumPoints) {
   EXPECT_NEAR(model.radii()[0], 0.01, 1e-7);
 }
 
+TEST(SphereModel, RawRadiusIsTheQuantileDistance) {
+  RoiPoints p;
+  // Sphere 0: 20 points at 0.01, 0.02, ..., 0.20 m, in a shuffled order; sphere 1: one point.
+  for (int i = 0; i < 20; ++i) {
+    p.x.push_back(0), p.y.push_back(0), p.z.push_back(0);
+    p.nearest_point.push_back(0);
+    p.nearest_point_distance.push_back(0.01f * static_cast<float>((i * 7) % 20 + 1));
+  }
+  p.x.push_back(0), p.y.push_back(0), p.z.push_back(0);
+  p.nearest_point.push_back(1);
+  p.nearest_point_distance.push_back(0.3f);
+  const std::vector<std::uint8_t> robot(21, 1);
+  for (const auto& [q, expected] : {std::pair{1.0, 0.20}, {0.75, 0.15}, {0.5, 0.10}, {0.01, 0.01}}) {
+    SphereModel model(0.0, 1, 0.0, q);  // k_fr = 0: the filtered radius is the raw one
+    model.update(p, robot, 2);
+    EXPECT_NEAR(model.radii()[0], expected, 1e-6) << "q = " << q;  // the ceil(20 q)-th smallest
+    EXPECT_NEAR(model.radii()[1], 0.3, 1e-6) << "q = " << q;       // one point: itself, whatever q
+  }
+}
+
 TEST(CollisionFilter, Equation13AndReset) {
   CollisionFilter filter(0.7);
   EXPECT_TRUE(filter.filter({1, 0, 0}).isApprox(Eigen::Vector3d(1, 0, 0)));

@@ -75,6 +75,10 @@ class SphereModelConfig(_Section):
     filter_factor: float = Field(0.9, ge=0, lt=1, description="k_fr: weight of the previous radius (eq. 10)")
     min_points: int = Field(20, ge=1, description="T_k: a sphere with fewer assigned points is not updated")
     initial_radius_m: float = Field(0.0, ge=0, le=1.0, description="radius of a sphere before its first update")
+    radius_quantile: float = Field(
+        0.75, gt=0, le=1,
+        description="raw radius r_k: the ceil(q n)-th smallest distance of the sphere's n points to x_k; 1 is the "
+        "paper's max, which depth noise biases outward (0.75: measured on the simulated Baxter)")
 
 
 class ObstacleConfig(_Section):

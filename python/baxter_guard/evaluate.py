@@ -20,8 +20,10 @@ from baxter_guard.replay import iter_results, method_config
 from baxter_guard.result import ARMS
 from baxter_guard.robot import Robot
 
-# Replay's method names and the keys of results.json (issue 4: Table 1's three rows).
-METHODS = {"proposed": "proposed", "previous": "previous_same_roi", "previous-large": "previous_large_roi"}
+# Replay's method names and the keys of results.json (issue 4: Table 1's three rows, and the
+# proposed method with eq. 10's max radius as printed in the paper beside our quantile radius).
+METHODS = {"proposed": "proposed", "proposed-max-radius": "proposed_max_radius", "previous": "previous_same_roi",
+           "previous-large": "previous_large_roi"}
 
 
 @dataclass

@@ -106,7 +106,8 @@ def summary_figure(path: Path, methods: dict[str, dict]) -> Path:
     fig, axes = plt.subplots(1, 2, figsize=(9, 3.2))
     for ax, key, label in ((axes[0], "detection_accuracy", "detection accuracy"), (axes[1], "robot_iou", "robot IoU in the ROI")):
         values = [methods[n][key] or 0.0 for n in names]
-        bars = ax.bar(names, values, color=["tab:green", "tab:orange", "tab:red"][: len(names)])
+        palette = ["tab:green", "tab:olive", "tab:orange", "tab:red", "tab:purple", "tab:brown"]
+        bars = ax.bar([n.replace("_", "\n") for n in names], values, color=[palette[i % len(palette)] for i in range(len(names))])
         ax.bar_label(bars, labels=[f"{v:.1%}" for v in values], fontsize=9)
         ax.set_ylim(0, 1.1)
         ax.set_title(label, fontsize=10)

@@ -32,6 +32,7 @@ def core_config(config: GuardConfig) -> _core.PipelineConfig:
     c.sphere_filter = config.sphere_model.filter_factor
     c.sphere_min_points = config.sphere_model.min_points
     c.sphere_initial_radius_m = config.sphere_model.initial_radius_m
+    c.sphere_radius_quantile = config.sphere_model.radius_quantile
     c.object_radius_m = config.obstacles.object_radius_m
     c.obstacle_radius_m = config.obstacles.obstacle_radius_m
     c.collision_filter = config.collision.filter_factor

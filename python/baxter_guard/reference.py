@@ -228,14 +228,20 @@ def robot_superpixels(labels: np.ndarray, d: np.ndarray, k: int, threshold: floa
 
 def update_spheres(
     points: np.ndarray, k_star: np.ndarray, centres: np.ndarray, previous_radii: np.ndarray,
-    filter_factor: float, min_points: int,
+    filter_factor: float, min_points: int, radius_quantile: float = 1.0,
 ) -> tuple[np.ndarray, np.ndarray]:
     """Model update law (§3.3.3, eq. 10): robot points `points` join their nearest sphere k*(p);
-    a sphere with n_k >= T_k gets r_k = max |p - x_k| and r*(t) = k_fr r*(t-1) + (1 - k_fr) r_k,
-    the others keep r*(t-1). Returns (filtered radii, n_k)."""
+    a sphere with n_k >= T_k gets r_k = the ceil(q n_k)-th smallest |p - x_k| (q = 1: the paper's
+    max) and r*(t) = k_fr r*(t-1) + (1 - k_fr) r_k, the others keep r*(t-1). Returns (filtered
+    radii, n_k)."""
     counts = np.bincount(k_star, minlength=len(centres))
+    distance = _norm(points - centres[k_star])
+    order = np.lexsort((distance, k_star))  # by sphere, then by distance
+    start = np.concatenate([[0], np.cumsum(counts)[:-1]])
+    rank = np.clip(np.ceil(radius_quantile * counts), 1, None).astype(np.int64)
+    has = counts > 0
     raw = np.zeros(len(centres))
-    np.maximum.at(raw, k_star, _norm(points - centres[k_star]))
+    raw[has] = distance[order][start[has] + rank[has] - 1]
     update = counts >= min_points
     radii = np.where(update, filter_factor * previous_radii + (1.0 - filter_factor) * raw, previous_radii)
     return radii, counts
@@ -412,7 +418,7 @@ class ReferencePipeline:
             self.radii = np.full(K, cfg.sphere_model.initial_radius_m)
         self.radii, counts = update_spheres(
             roi_points[on_robot], k_star[on_robot], skeleton.points_camera, self.radii,
-            cfg.sphere_model.filter_factor, cfg.sphere_model.min_points,
+            cfg.sphere_model.filter_factor, cfg.sphere_model.min_points, cfg.sphere_model.radius_quantile,
         )
         lap("self_identification")
         # Stages 7-8: object to operate (eq. 11) and obstacles (eq. 12), pixel labels.

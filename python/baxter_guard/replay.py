@@ -20,17 +20,20 @@ from .recording import (META_FILE, FrameRecord, Recording, RecordingError, frame
 from .result import ARMS, FrameResult
 from .robot import load_robot
 
-METHODS = ("proposed", "previous", "previous-large")
+METHODS = ("proposed", "proposed-max-radius", "previous", "previous-large")
 RESULTS_FILE, CONFIG_FILE, LABELS_DIR = "results.jsonl", "config.toml", "labels"
 
 
 def method_config(config: GuardConfig, method: str) -> GuardConfig:
-    """`config` set to run `method`: the paper's ("proposed"), its ref. [15] ("previous"), or
-    ref. [15] with the ROI radius doubled ("previous-large", Table 1)."""
+    """`config` set to run `method`: the paper's ("proposed"), the paper's with eq. 10's raw radius
+    the max distance as printed ("proposed-max-radius": sphere_model.radius_quantile = 1), its
+    ref. [15] ("previous"), or ref. [15] with the ROI radius doubled ("previous-large", Table 1)."""
     if method not in METHODS:
         raise ValueError(f"unknown method {method!r}; choose one of {list(METHODS)}")
     data = config.model_dump()
-    data["method"]["name"] = "proposed" if method == "proposed" else "previous"
+    data["method"]["name"] = "proposed" if method.startswith("proposed") else "previous"
+    if method == "proposed-max-radius":
+        data["sphere_model"]["radius_quantile"] = 1.0
     if method == "previous-large":
         data["roi"]["radius_m"] = 2 * config.roi.radius_m
     return config_from_dict(data, source=f"method '{method}'")

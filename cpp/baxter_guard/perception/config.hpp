@@ -31,6 +31,7 @@ struct PipelineConfig {
   double sphere_filter = 0.9;        // k_fr (eq. 10)
   int sphere_min_points = 20;        // T_k
   double sphere_initial_radius_m = 0.0;
+  double sphere_radius_quantile = 0.75;  // r_k: this quantile of |p - x_k| (1 = the paper's max)
   double object_radius_m = 0.3;      // d_pd (eq. 11)
   double obstacle_radius_m = 0.3;    // d_obs (eq. 12)
   double collision_filter = 0.7;     // k_fo (eq. 13)

@@ -26,7 +26,7 @@ Pipeline::Pipeline(const RobotModel& robot, const SkeletonModel& skeleton, const
       T_camera_base_(T_camera_base),
       kmeans_((validate(config), config.superpixels), config.kmeans_max_iterations, config.kmeans_tolerance_m),
       pcl_kmeans_(config.superpixels),
-      spheres_(config.sphere_filter, config.sphere_min_points, config.sphere_initial_radius_m),
+      spheres_(config.sphere_filter, config.sphere_min_points, config.sphere_initial_radius_m, config.sphere_radius_quantile),
       filters_{CollisionFilter(config.collision_filter), CollisionFilter(config.collision_filter)} {
   validate(intrinsics);
 }

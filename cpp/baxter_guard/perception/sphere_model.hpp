@@ -1,6 +1,10 @@
 #pragma once
 // The simplified robot model (§3.3): a sphere at every interpolation point x_k whose radius
 // grows to contain the robot points assigned to it, filtered by eq. 10.
+//
+// The paper's raw radius r_k is the largest |p − x_k| over the sphere's points X_k. A maximum of
+// n noisy depths is biased outward by about σ·sqrt(2 ln n) (the Kinect's σ_z is ~1 cm at 2.5 m),
+// so r_k is taken as a quantile q of those distances: the ⌈q·n⌉-th smallest; q = 1 is the max.
 
 #include "baxter_guard/perception/roi.hpp"
 
@@ -11,11 +15,12 @@ namespace baxter_guard {
 
 class SphereModel {
  public:
-  SphereModel(double filter_factor, int min_points, double initial_radius_m);
+  /// radius_quantile q in (0, 1]: r_k is the ⌈q·n_k⌉-th smallest |p − x_k| of its n_k points.
+  SphereModel(double filter_factor, int min_points, double initial_radius_m, double radius_quantile = 1.0);
 
   /// One update (§3.3.3): robot points (is_robot[i] != 0) join their nearest x_k; spheres with at
-  /// least T_k points take r_k = max distance through the filter of eq. 10. `sphere_count` is the
-  /// number of x_k this frame; a change resets the radii.
+  /// least T_k points take r_k (the q-quantile distance) through the filter of eq. 10.
+  /// `sphere_count` is the number of x_k this frame; a change resets the radii.
   void update(const RoiPoints& points, const std::vector<std::uint8_t>& is_robot, int sphere_count);
   void reset() { radii_.clear(); }
 
@@ -28,9 +33,13 @@ class SphereModel {
   double k_fr_;
   int min_points_;
   double initial_radius_m_;
+  double radius_quantile_;
   std::vector<double> radii_;
   std::vector<std::int64_t> counts_;
   std::vector<float> raw_radii_;
+  std::vector<std::int64_t> offsets_;  // the points of sphere s: distances_[offsets_[s] .. offsets_[s + 1])
+  std::vector<std::int64_t> fill_;
+  std::vector<float> distances_;
 };
 
 }  // namespace baxter_guard

@@ -38,8 +38,8 @@ def evaluate_command(
     recordings: Annotated[Optional[Path], typer.Option(help="Use the recordings in this folder (one sub-folder per scene) instead of simulating.")] = None,
     config: Annotated[Optional[Path], typer.Option("--config", "-c", help="TOML or YAML configuration.")] = None,
 ) -> None:
-    """Run the proposed method, the previous method (same ROI) and the previous method (ROI x2) on
-    the scenes and print the Table 1 analogue; write OUT/results.json and OUT/figures/*.png.
+    """Run the proposed method, the proposed method with eq. 10's max radius, the previous method
+    (same ROI) and the previous method (ROI x2) on the scenes and print the Table 1 analogue; write OUT/results.json and OUT/figures/*.png.
 
     Simulated recordings are kept in OUT/recordings/<scene> for replay.
 

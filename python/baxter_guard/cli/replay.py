@@ -17,6 +17,7 @@ from baxter_guard.robot import RobotFilesError
 
 class ReplayMethod(str, Enum):
     proposed = "proposed"
+    proposed_max_radius = "proposed-max-radius"
     previous = "previous"
     previous_large = "previous-large"
 
@@ -29,7 +30,8 @@ def replay_command(
                                          "replay's output; any other existing directory is refused).",
                                          metavar="OUT", show_default=False)],
     method: Annotated[ReplayMethod, typer.Option(
-        help="proposed: the paper's method; previous: its ref. [15]; previous-large: ref. [15] with the ROI "
+        help="proposed: the paper's method; proposed-max-radius: with eq. 10's raw radius the max distance "
+             "(sphere_model.radius_quantile = 1); previous: its ref. [15]; previous-large: ref. [15] with the ROI "
              "radius doubled (Table 1).")] = ReplayMethod.proposed,
     labels: Annotated[bool, typer.Option("--labels", help="Also write labels/NNNNNN.png (uint8 label codes).")] = False,
     config: Annotated[Path, typer.Option("--config", "-c", help="TOML or YAML configuration file.")] = None,
