@@ -21,7 +21,8 @@ from visualization_msgs.msg import Marker
 
 from baxter_guard.config import CameraConfig
 from baxter_guard.result import LABEL_OBSTACLE, LABEL_ROBOT, ArmResult, FrameResult
-from baxter_guard.ros import DepthImageError, JointCommand, JointHistory, JointStateError, RosBridge, depth_from_image, init_node
+from baxter_guard.ros import (DepthImageError, JointCommand, JointHistory, JointStateError, RosBridge, depth_from_image,
+                              init_node, master_online)
 from baxter_guard.ros.joint_command import JOINT_COMMAND_MD5
 
 # rospy's own threads still call the deprecated Condition.notifyAll.
@@ -128,6 +129,19 @@ def has_stamp(bridge, stamp: float) -> bool:
     """Whether the bridge's newest joint state has `stamp` (to the nanoseconds of a ROS time)."""
     newest = bridge.latest_joints()
     return newest is not None and abs(newest[0] - stamp) < 1e-6
+
+
+def test_a_master_that_never_answers_is_offline_after_the_timeout(monkeypatch):
+    """A host that accepts the connection but never replies (a hung master) would block rosgraph's
+    check for the operating system's TCP timeout; master_online gives up after timeout_s."""
+    with socket.socket() as silent:
+        silent.bind(("127.0.0.1", 0))
+        silent.listen(1)  # connections complete in the backlog; nothing is ever read or answered
+        monkeypatch.setenv("ROS_MASTER_URI", f"http://127.0.0.1:{silent.getsockname()[1]}")
+        started = time.monotonic()
+        assert master_online(timeout_s=0.3) is False
+        assert 0.25 < time.monotonic() - started < 3.0
+    assert socket.getdefaulttimeout() is None  # restored
 
 
 def test_joint_command_type_and_md5():

@@ -105,10 +105,10 @@ def connect_live(effective, robot, source: FrameSourceName, depth_topic: str, de
 
     from baxter_guard.daemon.logs import configure_logging
     from baxter_guard.daemon.sources import DeviceFrames, RosFrames
-    from baxter_guard.ros import RosBridge, init_node
+    from baxter_guard.ros import RosBridge, init_node, master_online
 
     ignored = set(ignore_joint or ()) | (set(urdf_joint_names(robot.urdf_path)) - set(robot.joint_names))
-    if not rosgraph.is_master_online():
+    if not master_online():
         raise fail(f"no ROS master at {rosgraph.get_master_uri()} (start roscore or set ROS_MASTER_URI)")
     init_node()
     configure_logging(json_logs)  # after rospy's own logging set-up

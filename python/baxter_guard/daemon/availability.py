@@ -55,10 +55,12 @@ def ros_status() -> SourceStatus:
     sensors = "any depth camera whose driver publishes sensor_msgs/Image (16UC1 or 32FC1)"
     try:
         import rosgraph
+
+        from ..ros import master_online
     except ImportError as e:
         return SourceStatus("ros", False, f"rospy is not importable ({e}); install Debian's python3-rospy", sensors)
     uri = rosgraph.get_master_uri()
-    if not rosgraph.is_master_online():
+    if not master_online():
         return SourceStatus("ros", False, f"no ROS master at {uri} (start roscore or set ROS_MASTER_URI)", sensors)
     return SourceStatus("ros", True, f"ROS master at {uri} (ROS_IP={os.environ.get('ROS_IP', 'unset')})", sensors)
 

@@ -4,12 +4,14 @@ results, a stale flag and (when enabled) velocity-mode joint commands out."""
 from __future__ import annotations
 
 import logging
+import socket
 import threading
 import time
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 
 import numpy as np
+import rosgraph
 import rospy
 from geometry_msgs.msg import PointStamped
 from sensor_msgs.msg import Image, JointState, PointCloud2
@@ -37,6 +39,17 @@ JOINT_STATES_TOPIC = "/robot/joint_states"
 
 def command_topic(arm: str) -> str:
     return f"/robot/limb/{arm}/joint_command"
+
+
+def master_online(timeout_s: float = 3.0) -> bool:
+    """Whether the ROS master at ROS_MASTER_URI answers within timeout_s. rosgraph's own check
+    waits for the operating system's TCP timeout (minutes) when the master's host is down."""
+    previous = socket.getdefaulttimeout()
+    socket.setdefaulttimeout(timeout_s)  # xmlrpc.client's connections take the default timeout
+    try:
+        return rosgraph.is_master_online()
+    finally:
+        socket.setdefaulttimeout(previous)
 
 
 def init_node(name: str = "baxter_guard") -> None:
