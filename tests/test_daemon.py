@@ -150,13 +150,10 @@ def test_watchdog_zero_velocity_and_stale_flag(ros_env, baxter, tmp_path):
     subscriptions = {"/baxter_guard/stale": "std_msgs/Bool", **{c: "baxter_core_msgs/JointCommand" for c in commands}}
 
     with running(args, ros_env, subscriptions) as (daemon, peer):
-        def stream(until, seconds: float = 10.0):
-            stream_inputs(peer, names, until, seconds)
-
-        stream(lambda: daemon.find(fresh_edge) is not None)
+        stream_inputs(peer, names, lambda: daemon.find(fresh_edge) is not None)
         daemon.wait_for(fresh_edge, timeout=0.1)
         started = time.monotonic()
-        stream(lambda: time.monotonic() - started > 0.3)
+        stream_inputs(peer, names, lambda: time.monotonic() - started > 0.3)
         assert take(peer, "/baxter_guard/stale", 10**6, 0.0)[-1]["data"] is False
         assert len(take(peer, commands[0], 10**6, 0.0)) > 0  # the controller commands while fresh
         metrics = daemon.wait_for(lambda r: r.get("metrics", {}).get("frames", 0) > 0)["metrics"]
@@ -183,7 +180,7 @@ def test_watchdog_zero_velocity_and_stale_flag(ros_env, baxter, tmp_path):
         assert "newest joint state is" in record["message"] or "no frame processed for" in record["message"]
 
         mark = len(daemon.records)
-        stream(lambda: daemon.find(fresh_edge, mark) is not None)
+        stream_inputs(peer, names, lambda: daemon.find(fresh_edge, mark) is not None)
         daemon.wait_for(fresh_edge, timeout=0.1, start=mark)
         assert take(peer, "/baxter_guard/stale", 1, 1.0)[0]["data"] is False  # (stale again once we stop)
     assert daemon.process.returncode == 0

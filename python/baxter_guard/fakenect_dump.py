@@ -76,11 +76,11 @@ def write_dump(recording: Recording, output: str | os.PathLike[str], on_frame=No
                 f.write(raw.astype("=u2").tobytes())
             names.append(name)
             had = frame.depth > 0
-            kept = raw != _core.KINECT_RAW_NO_READING
+            kept = had & (raw != _core.KINECT_RAW_NO_READING)
             valid += int(had.sum())
-            lost += int((had & ~kept).sum())
-            back_m = _core.kinect_depth_mm_from_raw(raw[had & kept]).astype(np.float64) / 1000.0
-            changes.append(np.abs(back_m - frame.depth[had & kept] * meta.depth_unit_m))
+            lost += int(had.sum() - kept.sum())
+            back_m = _core.kinect_depth_mm_from_raw(raw[kept]).astype(np.float64) / 1000.0
+            changes.append(np.abs(back_m - frame.depth[kept] * meta.depth_unit_m))
             if on_frame is not None:
                 on_frame(i)
         (staged.path / INDEX_FILE).write_text("".join(n + "\n" for n in names))

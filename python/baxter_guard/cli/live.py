@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import logging
 import xml.etree.ElementTree as ET
 from enum import Enum
 from pathlib import Path
@@ -42,8 +43,6 @@ def urdf_joint_names(urdf: Path) -> list[str]:
 
 def log_source_state(label: str):
     """An on_state callback logging a device source's state changes (lost: warning)."""
-    import logging
-
     from baxter_guard import _core
 
     source_log = logging.getLogger("baxter_guard.source")
