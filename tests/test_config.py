@@ -20,7 +20,7 @@ def test_defaults_are_the_papers_values():
     assert (c.obstacles.object_radius_m, c.obstacles.obstacle_radius_m) == (0.3, 0.3)
     assert c.collision.filter_factor == 0.7
     assert (c.avoidance.start_distance_m, c.avoidance.critical_distance_m, c.avoidance.max_speed) == (0.25, 0.08, 0.3)
-    assert c.method.name == "proposed"
+    assert c.method.name == "guard"
 
 
 def test_toml_and_yaml_load_the_same(tmp_path):

@@ -12,6 +12,7 @@ add_library(baxter_guard_core STATIC
   perception/pipeline.cpp
   perception/roi.cpp
   perception/sphere_model.cpp
+  perception/surface_rules.cpp
   versions.cpp
 )
 target_include_directories(baxter_guard_core PUBLIC ${PROJECT_SOURCE_DIR}/cpp)

@@ -26,7 +26,10 @@ py::object optionalVector(bool valid, const Eigen::Vector3d& v) {
 }  // namespace
 
 void bindPerception(py::module_& m) {
-  py::enum_<Method>(m, "Method").value("PROPOSED", Method::Proposed).value("PREVIOUS", Method::Previous);
+  py::enum_<Method>(m, "Method")
+      .value("PROPOSED", Method::Proposed)
+      .value("PREVIOUS", Method::Previous)
+      .value("GUARD", Method::Guard);
   py::enum_<Stages>(m, "Stages").value("CORE", Stages::Core).value("PCL_PRIMITIVES", Stages::PclPrimitives);
 
   py::class_<Intrinsics>(m, "Intrinsics", "Depth camera of eq. 1 and its valid depth range.")
@@ -57,7 +60,22 @@ void bindPerception(py::module_& m) {
       .def_readwrite("object_radius_m", &PipelineConfig::object_radius_m)
       .def_readwrite("obstacle_radius_m", &PipelineConfig::obstacle_radius_m)
       .def_readwrite("collision_filter", &PipelineConfig::collision_filter)
-      .def_readwrite("previous_radius_m", &PipelineConfig::previous_radius_m);
+      .def_readwrite("previous_radius_m", &PipelineConfig::previous_radius_m)
+      .def_readwrite("surface_obstacles", &PipelineConfig::surface_obstacles)
+      .def_readwrite("refine_robot", &PipelineConfig::refine_robot)
+      .def_readwrite("occlusion_prior", &PipelineConfig::occlusion_prior)
+      .def_readwrite("conservative_distance", &PipelineConfig::conservative_distance)
+      .def_readwrite("contact_object", &PipelineConfig::contact_object)
+      .def_readwrite("envelope_quantile", &PipelineConfig::envelope_quantile)
+      .def_readwrite("seed_spheres", &PipelineConfig::seed_spheres)
+      .def_readwrite("jump_reset_m", &PipelineConfig::jump_reset_m)
+      .def_readwrite("sphere_learned_updates", &PipelineConfig::sphere_learned_updates)
+      .def_readwrite("obstacle_min_points", &PipelineConfig::obstacle_min_points)
+      .def_readwrite("object_contact_m", &PipelineConfig::object_contact_m)
+      .def_readwrite("noise_sigma_a_m", &PipelineConfig::noise_sigma_a_m)
+      .def_readwrite("noise_sigma_b_per_m", &PipelineConfig::noise_sigma_b_per_m)
+      .def_readwrite("margin_sigmas", &PipelineConfig::margin_sigmas)
+      .def_readwrite("margin_min_m", &PipelineConfig::margin_min_m);
 
   py::class_<ArmCollision>(m, "ArmCollision")
       .def_readonly("valid", &ArmCollision::valid)

@@ -67,6 +67,24 @@ class SelfIdentificationConfig(_Section):
         0.08, gt=0, le=1.0,
         description="d_TH: a superpixel with a point this near the skeleton is robot (eq. 9); Remark 5's rule "
         "(just above every robot superpixel's nearest point) on the simulated Baxter gives 0.075 m")
+    refine_robot: bool = Field(
+        True, description="guard method: a robot superpixel's point more than the sensor's noise margin outside its "
+        "learned sphere envelope is released, and a point inside a learned envelope is robot")
+    envelope_quantile: float = Field(
+        1.0, gt=0, le=1, description="guard method: the envelope R_k of a sphere is this quantile of its robot "
+        "points' distances to x_k, filtered like eq. 10")
+    learned_after_updates: int = Field(
+        10, ge=0, le=10000, description="guard method: a sphere's envelope is trusted after this many updates")
+
+
+class SensorNoiseConfig(_Section):
+    """The depth sensor's axial noise, sigma_z(z) = a + b (z - 0.4)^2 (Kinect v1: Nguyen, Izadi & Lovell
+    2012), and how far outside the robot's envelope a measured robot point may lie (guard method)."""
+
+    sigma_a_m: float = Field(0.0012, ge=0, le=0.1, description="a of sigma_z, metres")
+    sigma_b_per_m: float = Field(0.0019, ge=0, le=0.1, description="b of sigma_z, 1/metre")
+    margin_sigmas: float = Field(3.0, ge=0, le=10, description="the margin is this many sigma_z")
+    margin_min_m: float = Field(0.01, ge=0, le=0.2, description="the margin is at least this")
 
 
 class SphereModelConfig(_Section):
@@ -79,15 +97,34 @@ class SphereModelConfig(_Section):
         0.75, gt=0, le=1,
         description="raw radius r_k: the ceil(q n)-th smallest distance of the sphere's n points to x_k; 1 is the "
         "paper's max, which depth noise biases outward (0.75: measured on the simulated Baxter)")
+    seed_first_update: bool = Field(
+        True, description="guard method: a sphere's first update sets its radius and envelope (eq. 10 filters "
+        "from there), so the model is whole after one frame instead of converging from 0 over ~1/(1 - k_fr) frames")
+    occlusion_prior: bool = Field(
+        True, description="guard method: a sphere never seen takes the largest radius seen on its segment")
 
 
 class ObstacleConfig(_Section):
     object_radius_m: float = Field(0.3, gt=0, le=3.0, description="d_pd: superpixel means this near an end-effector are the object to operate (eq. 11)")
-    obstacle_radius_m: float = Field(0.3, gt=0, le=3.0, description="d_obs: superpixel means this near an arm's movable links are its obstacles (eq. 12)")
+    obstacle_radius_m: float = Field(0.3, gt=0, le=3.0, description="d_obs: superpixel means this near an arm's movable links are its obstacles (eq. 12); guard method: points this near the arm's sphere surfaces")
+    surface_obstacles: bool = Field(
+        True, description="guard method: a superpixel is an obstacle of an arm when at least min_points of its "
+        "points are nearer than d_obs to the arm's sphere surfaces (eq. 13's measure), not by its mean (eq. 12)")
+    min_points: int = Field(5, ge=1, le=100000, description="guard method: see surface_obstacles")
+    object_contact: bool = Field(
+        True, description="guard method: the object to operate (eq. 11) must also have a point within "
+        "object_contact_m of the end-effector")
+    object_contact_m: float = Field(0.06, gt=0, le=1.0, description="guard method: see object_contact")
 
 
 class CollisionConfig(_Section):
     filter_factor: float = Field(0.7, ge=0, lt=1, description="k_fo: weight of the previous collision point (eq. 13)")
+    conservative: bool = Field(
+        True, description="guard method: report the nearer of the filtered and the raw collision pair, so that "
+        "the filter's lag never reports an approaching obstacle farther than it was measured")
+    jump_reset_m: float = Field(
+        0.1, gt=0, le=2.0, description="guard method: the filter of eq. 13 restarts when the raw obstacle point "
+        "jumps farther than this in one frame (another obstacle became the nearest)")
 
 
 class AvoidanceConfig(_Section):
@@ -121,9 +158,10 @@ class WatchdogConfig(_Section):
 
 
 class MethodConfig(_Section):
-    """Which self-identification runs: the paper's ('proposed') or its ref. [15] ('previous')."""
+    """Which self-identification runs: 'guard' (the paper's stages measured point by point against the
+    learned sphere model), the paper's own ('proposed', eq. 9-12) or its ref. [15] ('previous')."""
 
-    name: Literal["proposed", "previous"] = "proposed"
+    name: Literal["guard", "proposed", "previous"] = "guard"
     previous_radius_m: float = Field(
         0.165, gt=0, le=1.0,
         description="previous method: ROI points this near the skeleton are robot; the paper's rule (§5: as small as "
@@ -145,6 +183,7 @@ class GuardConfig(_Section):
     superpixels: SuperpixelConfig = SuperpixelConfig()
     self_identification: SelfIdentificationConfig = SelfIdentificationConfig()
     sphere_model: SphereModelConfig = SphereModelConfig()
+    sensor_noise: SensorNoiseConfig = SensorNoiseConfig()
     obstacles: ObstacleConfig = ObstacleConfig()
     collision: CollisionConfig = CollisionConfig()
     avoidance: AvoidanceConfig = AvoidanceConfig()

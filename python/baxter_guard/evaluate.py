@@ -16,14 +16,9 @@ from baxter_guard.guard import Guard
 from baxter_guard.metrics import SceneScore, combine
 from baxter_guard.parallel import run_parallel
 from baxter_guard.recording import Recording
-from baxter_guard.replay import iter_results, method_config
+from baxter_guard.replay import METHODS, iter_results, method_config
 from baxter_guard.result import ARMS
 from baxter_guard.robot import Robot
-
-# Replay's method names and the keys of results.json (issue 4: Table 1's three rows, and the
-# proposed method with eq. 10's max radius as printed in the paper beside our quantile radius).
-METHODS = {"proposed": "proposed", "proposed-max-radius": "proposed_max_radius", "previous": "previous_same_roi",
-           "previous-large": "previous_large_roi"}
 
 
 @dataclass
@@ -68,7 +63,7 @@ def score_method(recording: Recording, config: GuardConfig, robot: Robot, method
             key.true_distance, key.index = true_min, record.index
             key.depth, key.truth_labels = record.depth, record.truth_labels
         if record.index == key.index:
-            key.labels[METHODS[method]] = result.labels.copy()
+            key.labels[method] = result.labels.copy()
         if progress:
             progress()
     return score
@@ -107,7 +102,7 @@ def evaluate_recordings(recordings: dict[str, Path], config: GuardConfig, robot:
         scores[scene] = {}
         for method in methods:
             tick = (lambda: progress(scene)) if progress else None
-            scores[scene][METHODS[method]] = score_method(recording, config, robot, method, key, tick)
+            scores[scene][method] = score_method(recording, config, robot, method, key, tick)
         by_method = scores[scene]
         figures.segmentation_figure(
             out_dir / "figures" / f"{scene}_segmentation.png", key.depth, key.truth_labels, key.labels,
@@ -120,7 +115,7 @@ def evaluate_recordings(recordings: dict[str, Path], config: GuardConfig, robot:
             config.obstacles.obstacle_radius_m, config.avoidance.start_distance_m, config.avoidance.critical_distance_m,
             scene)
     results = {
-        "methods": {METHODS[m]: combine([scores[s][METHODS[m]] for s in scores]) for m in methods},
+        "methods": {m: combine([scores[s][m] for s in scores]) for m in methods},
         "scenes": {s: {name: score.summary() for name, score in by_method.items()} for s, by_method in scores.items()},
     }
     figures.summary_figure(out_dir / "figures" / "summary.png", results["methods"])

@@ -22,7 +22,8 @@ def core_intrinsics(camera: CameraConfig) -> _core.Intrinsics:
 def core_config(config: GuardConfig) -> _core.PipelineConfig:
     """The C++ pipeline parameters of a GuardConfig (DESIGN §3)."""
     c = _core.PipelineConfig()
-    c.method = _core.Method.PROPOSED if config.method.name == "proposed" else _core.Method.PREVIOUS
+    c.method = {"guard": _core.Method.GUARD, "proposed": _core.Method.PROPOSED,
+                "previous": _core.Method.PREVIOUS}[config.method.name]
     c.stages = _core.Stages.CORE if config.method.stages == "core" else _core.Stages.PCL_PRIMITIVES
     c.roi_radius_m = config.roi.radius_m
     c.superpixels = config.superpixels.count
@@ -37,6 +38,21 @@ def core_config(config: GuardConfig) -> _core.PipelineConfig:
     c.obstacle_radius_m = config.obstacles.obstacle_radius_m
     c.collision_filter = config.collision.filter_factor
     c.previous_radius_m = config.method.previous_radius_m
+    c.surface_obstacles = config.obstacles.surface_obstacles
+    c.refine_robot = config.self_identification.refine_robot
+    c.occlusion_prior = config.sphere_model.occlusion_prior
+    c.conservative_distance = config.collision.conservative
+    c.contact_object = config.obstacles.object_contact
+    c.envelope_quantile = config.self_identification.envelope_quantile
+    c.seed_spheres = config.sphere_model.seed_first_update
+    c.jump_reset_m = config.collision.jump_reset_m
+    c.sphere_learned_updates = config.self_identification.learned_after_updates
+    c.obstacle_min_points = config.obstacles.min_points
+    c.object_contact_m = config.obstacles.object_contact_m
+    c.noise_sigma_a_m = config.sensor_noise.sigma_a_m
+    c.noise_sigma_b_per_m = config.sensor_noise.sigma_b_per_m
+    c.margin_sigmas = config.sensor_noise.margin_sigmas
+    c.margin_min_m = config.sensor_noise.margin_min_m
     return c
 
 

@@ -80,10 +80,12 @@ void classifySuperpixels(const RoiPoints& points, const std::vector<std::int32_t
   out.label.resize(n);
   out.arms.resize(n);
   out.robot.resize(n);
+  out.model.resize(n);
   for (std::size_t i = 0; i < n; ++i) {
     out.label[i] = static_cast<std::uint8_t>(superpixel_labels[cluster[i]]);
     out.arms[i] = superpixel_arms[cluster[i]];
     out.robot[i] = out.label[i] == kRobot;
+    out.model[i] = out.robot[i];
   }
 }
 
@@ -93,6 +95,7 @@ void classifyPrevious(const RoiPoints& points, const std::vector<SegmentF>& segm
   out.label.resize(n);
   out.arms.resize(n);
   out.robot.resize(n);
+  out.model.assign(n, 0);
   for (std::size_t i = 0; i < n; ++i) {
     out.arms[i] = 0;
     out.robot[i] = points.distance[i] < previous_radius_m;

@@ -27,6 +27,7 @@ struct PointLabels {
   std::vector<std::uint8_t> label;
   std::vector<std::uint8_t> arms;   // bit 0 left, bit 1 right
   std::vector<std::uint8_t> robot;  // 1 for points of P_r
+  std::vector<std::uint8_t> model;  // 1 for the points that update the sphere model (eq. 10)
 };
 
 /// Eq. 9, 11, 12 on the superpixels (`means`: 3 floats each, `sizes`: their point counts), then

@@ -28,13 +28,14 @@ double RobotSurface::distance(const Eigen::Vector3d& p, Eigen::Vector3d& surface
 }
 
 Eigen::Vector3d CollisionFilter::filter(const Eigen::Vector3d& p_co) {
+  if (has_ && jump_reset_m_ > 0 && (p_co - p_).norm() > jump_reset_m_) has_ = false;
   p_ = has_ ? Eigen::Vector3d(k_fo_ * p_ + (1.0 - k_fo_) * p_co) : p_co;  // eq. 13
   has_ = true;
   return p_;
 }
 
 void collisionPair(const RoiPoints& points, const PointLabels& labels, int arm, const RobotSurface& surface,
-                   CollisionFilter& filter, ArmCollision& out) {
+                   CollisionFilter& filter, ArmCollision& out, bool conservative) {
   out = ArmCollision{};
   const std::uint8_t bit = static_cast<std::uint8_t>(1u << arm);
   double best = std::numeric_limits<double>::infinity();
@@ -55,6 +56,11 @@ void collisionPair(const RoiPoints& points, const PointLabels& labels, int arm, 
   out.distance_raw = best;
   out.p_obstacle = filter.filter(out.p_obstacle_raw);
   out.distance = surface.distance(out.p_obstacle, out.p_robot, out.sphere);
+  if (conservative && out.distance_raw < out.distance) {
+    out.distance = out.distance_raw;
+    out.p_obstacle = out.p_obstacle_raw;
+    out.distance = surface.distance(out.p_obstacle, out.p_robot, out.sphere);
+  }
 }
 
 }  // namespace baxter_guard

@@ -27,19 +27,23 @@ struct RobotSurface {
 /// First-order filter of the obstacle-side collision point of one arm (eq. 13).
 class CollisionFilter {
  public:
-  explicit CollisionFilter(double k_fo) : k_fo_(k_fo) {}
+  /// `jump_reset_m` > 0: a raw point farther than this from the filtered one restarts the filter
+  /// (the nearest point moved to another obstacle; averaging the two would invent a point between).
+  explicit CollisionFilter(double k_fo, double jump_reset_m = 0.0) : k_fo_(k_fo), jump_reset_m_(jump_reset_m) {}
   /// p*_co(t) = k_fo p*_co(t-1) + (1 - k_fo) p_co(t); the first point after a gap passes as is.
   Eigen::Vector3d filter(const Eigen::Vector3d& p_co);
   void reset() { has_ = false; }
 
  private:
-  double k_fo_;
+  double k_fo_, jump_reset_m_;
   bool has_ = false;
   Eigen::Vector3d p_ = Eigen::Vector3d::Zero();
 };
 
 /// The raw pair (argmin over the arm's obstacle points of the surface distance), then the filter.
+/// `conservative`: the reported pair is the nearer of the filtered and the raw one, so that the
+/// filter's lag never reports an approaching obstacle farther than it was measured.
 void collisionPair(const RoiPoints& points, const PointLabels& labels, int arm, const RobotSurface& surface,
-                   CollisionFilter& filter, ArmCollision& out);
+                   CollisionFilter& filter, ArmCollision& out, bool conservative = false);
 
 }  // namespace baxter_guard

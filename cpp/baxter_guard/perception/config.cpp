@@ -28,6 +28,15 @@ void validate(const PipelineConfig& c) {
   require(c.obstacle_radius_m > 0, "obstacle_radius_m", c.obstacle_radius_m, "> 0");
   require(c.collision_filter >= 0 && c.collision_filter < 1, "collision_filter", c.collision_filter, "in [0, 1)");
   require(c.previous_radius_m > 0, "previous_radius_m", c.previous_radius_m, "> 0");
+  require(c.envelope_quantile > 0 && c.envelope_quantile <= 1, "envelope_quantile", c.envelope_quantile, "in (0, 1]");
+  require(c.jump_reset_m > 0, "jump_reset_m", c.jump_reset_m, "> 0");
+  require(c.sphere_learned_updates >= 0, "sphere_learned_updates", c.sphere_learned_updates, ">= 0");
+  require(c.obstacle_min_points >= 1, "obstacle_min_points", c.obstacle_min_points, ">= 1");
+  require(c.object_contact_m > 0, "object_contact_m", c.object_contact_m, "> 0");
+  require(c.noise_sigma_a_m >= 0, "noise_sigma_a_m", c.noise_sigma_a_m, ">= 0");
+  require(c.noise_sigma_b_per_m >= 0, "noise_sigma_b_per_m", c.noise_sigma_b_per_m, ">= 0");
+  require(c.margin_sigmas >= 0, "margin_sigmas", c.margin_sigmas, ">= 0");
+  require(c.margin_min_m >= 0, "margin_min_m", c.margin_min_m, ">= 0");
 }
 
 void validate(const Intrinsics& i) {

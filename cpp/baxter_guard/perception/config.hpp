@@ -12,8 +12,10 @@ struct Intrinsics {
   double min_depth_m = 0.5, max_depth_m = 4.0;
 };
 
-/// Which self-identification runs: the paper's, or the fixed-radius neighbourhood of its ref. [15].
-enum class Method { Proposed = 0, Previous = 1 };
+/// Which self-identification runs: the paper's (eq. 9-12), the fixed-radius neighbourhood of its
+/// ref. [15], or the guard method (the paper's stages measured point by point against the learned
+/// sphere model, docs/pipeline.md).
+enum class Method { Proposed = 0, Previous = 1, Guard = 2 };
 
 /// Who implements the ROI and superpixel stages: our core, or the PCL-primitive baseline
 /// (pcl::KdTreeFLANN radius search for eq. 6-7, pcl::Kmeans for eq. 8) that the benchmark compares against.
@@ -36,6 +38,25 @@ struct PipelineConfig {
   double obstacle_radius_m = 0.3;    // d_obs (eq. 12)
   double collision_filter = 0.7;     // k_fo (eq. 13)
   double previous_radius_m = 0.165;  // ref. [15]: ROI points this near the skeleton are robot
+
+  // The guard method: each rule can be switched off on its own (the evaluation's ablation rows).
+  bool surface_obstacles = true;      // obstacles by their nearest points to the sphere surfaces (eq. 13's measure)
+  bool refine_robot = true;           // robot superpixel points outside the learned envelope are released
+  bool occlusion_prior = true;        // spheres never seen take their segment's radius
+  bool conservative_distance = true;  // report the nearer of the raw and the filtered pair (eq. 13)
+  bool contact_object = true;         // the object to operate must touch the gripper (eq. 11)
+  bool seed_spheres = true;           // a sphere's first update sets its radius (no filtering from 0)
+  double envelope_quantile = 1.0;     // R_k: this quantile of |p - x_k| bounds the robot's points
+  double jump_reset_m = 0.1;          // the collision filter restarts when p_co jumps farther (eq. 13)
+  int sphere_learned_updates = 10;    // a sphere's envelope is trusted after this many updates
+  int obstacle_min_points = 5;        // an obstacle superpixel has at least this many points within d_obs
+  double object_contact_m = 0.06;     // the object's nearest point is this near the end-effector
+  // Axial noise of the depth sensor, sigma_z(z) = a + b (z - 0.4)^2 (Kinect v1, Nguyen et al. 2012),
+  // and the margin of k sigma_z (at least margin_min_m) a robot point may lie outside its envelope.
+  double noise_sigma_a_m = 0.0012;
+  double noise_sigma_b_per_m = 0.0019;
+  double margin_sigmas = 3.0;
+  double margin_min_m = 0.01;
 };
 
 /// Throws std::invalid_argument naming the first out-of-range value.

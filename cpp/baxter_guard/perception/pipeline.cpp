@@ -26,8 +26,11 @@ Pipeline::Pipeline(const RobotModel& robot, const SkeletonModel& skeleton, const
       T_camera_base_(T_camera_base),
       kmeans_((validate(config), config.superpixels), config.kmeans_max_iterations, config.kmeans_tolerance_m),
       pcl_kmeans_(config.superpixels),
-      spheres_(config.sphere_filter, config.sphere_min_points, config.sphere_initial_radius_m, config.sphere_radius_quantile),
-      filters_{CollisionFilter(config.collision_filter), CollisionFilter(config.collision_filter)} {
+      spheres_(config.sphere_filter, config.sphere_min_points, config.sphere_initial_radius_m, config.sphere_radius_quantile,
+               config.envelope_quantile, config.method == Method::Guard && config.seed_spheres),
+      filters_{CollisionFilter(config.collision_filter, config.method == Method::Guard ? config.jump_reset_m : 0.0),
+               CollisionFilter(config.collision_filter, config.method == Method::Guard ? config.jump_reset_m : 0.0)},
+      noise_{config.noise_sigma_a_m, config.noise_sigma_b_per_m, config.margin_sigmas, config.margin_min_m} {
   validate(intrinsics);
 }
 
@@ -38,7 +41,8 @@ void Pipeline::reset() {
 }
 
 void Pipeline::process(const std::uint16_t* depth, const Eigen::VectorXd& q, double /*t*/, FrameResult& out) {
-  const bool proposed = config_.method == Method::Proposed;
+  const bool guard = config_.method == Method::Guard;
+  const bool proposed = config_.method == Method::Proposed || guard;
   const bool pcl_stages = config_.stages == Stages::PclPrimitives;
   out.timings_ms.clear();
   const Clock::time_point start = Clock::now();
@@ -74,7 +78,21 @@ void Pipeline::process(const std::uint16_t* depth, const Eigen::VectorXd& q, dou
     classifySuperpixels(roi_, cluster_, means, sizes, roi_filter_.segments(), links_, skeleton_.end_effectors_camera,
                         config_.robot_threshold_m, config_.object_radius_m, config_.obstacle_radius_m,
                         out.superpixel_labels, out.superpixel_obstacle_arms, point_labels_);
-    spheres_.update(roi_, point_labels_.robot, sphere_count);
+    const SphereView view{&skeleton_.points_camera, &spheres_.radii(), &spheres_.envelopes(), &spheres_.updates(),
+                          config_.sphere_learned_updates};
+    if (guard) {
+      // Robot points against the model learned so far, then the object held to contact (eq. 9, 11).
+      refineRobot(roi_, cluster_, out.superpixel_labels, view, config_.robot_threshold_m, noise_, config_.refine_robot,
+                  point_labels_);
+      if (config_.contact_object)
+        requireObjectContact(roi_, cluster_, skeleton_.end_effectors_camera, config_.object_contact_m,
+                             out.superpixel_labels, point_labels_);
+    }
+    spheres_.update(roi_, point_labels_.model, sphere_count);
+    if (guard && config_.occlusion_prior) spheres_.applyOcclusionPrior(skeleton_.point_segment);
+    if (guard && config_.surface_obstacles)
+      surfaceObstacles(roi_, cluster_, view, links_, config_.obstacle_radius_m, config_.obstacle_min_points,
+                       out.superpixel_labels, out.superpixel_obstacle_arms, point_labels_);
     out.timings_ms.emplace_back("self_identification", elapsedMs(lap));
     out.superpixel_means = means;
     out.superpixel_sizes = sizes;
@@ -118,7 +136,7 @@ void Pipeline::process(const std::uint16_t* depth, const Eigen::VectorXd& q, dou
       surface.segment_ids = &links_.segments[arm];
       surface.neighbourhood_radius = config_.previous_radius_m;
     }
-    collisionPair(roi_, point_labels_, arm, surface, filters_[arm], out.arms[arm]);
+    collisionPair(roi_, point_labels_, arm, surface, filters_[arm], out.arms[arm], guard && config_.conservative_distance);
   }
   out.timings_ms.emplace_back("collision", elapsedMs(lap));
   out.timings_ms.emplace_back("total", std::chrono::duration<double, std::milli>(Clock::now() - start).count());

@@ -13,6 +13,7 @@
 #include "baxter_guard/perception/kmeans.hpp"
 #include "baxter_guard/perception/roi.hpp"
 #include "baxter_guard/perception/sphere_model.hpp"
+#include "baxter_guard/perception/surface_rules.hpp"
 
 #include <Eigen/Geometry>
 
@@ -53,6 +54,7 @@ class Pipeline {
   PclKMeansSuperpixels pcl_kmeans_;  // Stages::PclPrimitives only
   SphereModel spheres_;
   std::array<CollisionFilter, 2> filters_;
+  DepthNoise noise_;
 
   // Per-frame buffers, reused.
   std::vector<Eigen::Isometry3d> T_base_frame_;

@@ -5,14 +5,36 @@
 
 namespace baxter_guard {
 
-SphereModel::SphereModel(double filter_factor, int min_points, double initial_radius_m, double radius_quantile)
-    : k_fr_(filter_factor), min_points_(min_points), initial_radius_m_(initial_radius_m), radius_quantile_(radius_quantile) {}
+namespace {
+
+/// The ceil(q n)-th smallest of the n values at `first` (reorders them).
+float quantile(std::vector<float>::iterator first, std::int64_t n, double q) {
+  const auto rank = std::clamp<std::int64_t>(static_cast<std::int64_t>(std::ceil(q * static_cast<double>(n))), 1, n);
+  std::nth_element(first, first + (rank - 1), first + n);
+  return first[rank - 1];
+}
+
+}  // namespace
+
+SphereModel::SphereModel(double filter_factor, int min_points, double initial_radius_m, double radius_quantile,
+                         double envelope_quantile, bool seed_first_update)
+    : k_fr_(filter_factor),
+      min_points_(min_points),
+      initial_radius_m_(initial_radius_m),
+      radius_quantile_(radius_quantile),
+      envelope_quantile_(envelope_quantile),
+      seed_first_update_(seed_first_update) {}
 
 void SphereModel::update(const RoiPoints& points, const std::vector<std::uint8_t>& is_robot, int sphere_count) {
   const auto k = static_cast<std::size_t>(sphere_count);
-  if (radii_.size() != k) radii_.assign(k, initial_radius_m_);  // r*_k(0): the paper starts from 0
+  if (radii_.size() != k) {  // r*_k(0): the paper starts from 0
+    radii_.assign(k, initial_radius_m_);
+    envelopes_.assign(k, initial_radius_m_);
+    updates_.assign(k, 0);
+  }
   counts_.assign(k, 0);
   raw_radii_.assign(k, 0.0f);
+  raw_envelopes_.assign(k, 0.0f);
   for (std::size_t i = 0; i < points.size(); ++i)
     if (is_robot[i]) ++counts_[static_cast<std::size_t>(points.nearest_point[i])];  // X_k: nearest x_k
   // The distances |p - x_k| grouped by sphere (a counting sort; the buffers are reused).
@@ -25,15 +47,40 @@ void SphereModel::update(const RoiPoints& points, const std::vector<std::uint8_t
   for (std::size_t s = 0; s < k; ++s) {
     const std::int64_t n = counts_[s];
     if (n == 0) continue;
-    // r_k: the ceil(q n)-th smallest distance (q = 1: the paper's max |p - x_k|).
-    const auto rank = std::clamp<std::int64_t>(static_cast<std::int64_t>(std::ceil(radius_quantile_ * static_cast<double>(n))), 1, n);
+    // r_k: the ceil(q n)-th smallest distance (q = 1: the paper's max |p - x_k|); R_k likewise.
     const auto first = distances_.begin() + offsets_[s];
-    std::nth_element(first, first + (rank - 1), first + n);
-    raw_radii_[s] = first[rank - 1];
+    raw_radii_[s] = quantile(first, n, radius_quantile_);
+    raw_envelopes_[s] = quantile(first, n, envelope_quantile_);
   }
-  for (std::size_t s = 0; s < k; ++s)
-    if (counts_[s] >= min_points_)  // T_k: too few visible points would shrink the sphere wrongly
-      radii_[s] = k_fr_ * radii_[s] + (1.0 - k_fr_) * raw_radii_[s];  // eq. 10
+  for (std::size_t s = 0; s < k; ++s) {
+    if (counts_[s] < min_points_) continue;  // T_k: too few visible points would shrink the sphere wrongly
+    const double k_fr = seed_first_update_ && updates_[s] == 0 ? 0.0 : k_fr_;
+    radii_[s] = k_fr * radii_[s] + (1.0 - k_fr) * raw_radii_[s];  // eq. 10
+    envelopes_[s] = k_fr * envelopes_[s] + (1.0 - k_fr) * raw_envelopes_[s];
+    ++updates_[s];
+  }
+  radii_out_ = radii_;
+  envelopes_out_ = envelopes_;
+}
+
+void SphereModel::applyOcclusionPrior(const std::vector<std::int32_t>& point_segment) {
+  const std::size_t k = radii_.size();
+  std::int32_t segments = 0;
+  for (std::size_t s = 0; s < k; ++s) segments = std::max(segments, point_segment[s] + 1);
+  segment_radius_.assign(static_cast<std::size_t>(segments), 0.0);
+  segment_envelope_.assign(static_cast<std::size_t>(segments), 0.0);
+  for (std::size_t s = 0; s < k; ++s) {
+    if (updates_[s] == 0) continue;
+    const auto g = static_cast<std::size_t>(point_segment[s]);
+    segment_radius_[g] = std::max(segment_radius_[g], radii_[s]);
+    segment_envelope_[g] = std::max(segment_envelope_[g], envelopes_[s]);
+  }
+  for (std::size_t s = 0; s < k; ++s) {
+    if (updates_[s] > 0) continue;
+    const auto g = static_cast<std::size_t>(point_segment[s]);
+    radii_out_[s] = std::max(radii_[s], segment_radius_[g]);
+    envelopes_out_[s] = std::max(envelopes_[s], segment_envelope_[g]);
+  }
 }
 
 }  // namespace baxter_guard

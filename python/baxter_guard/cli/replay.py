@@ -12,14 +12,10 @@ from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, T
 
 from baxter_guard.cli.app import app, console, fail
 from baxter_guard.config import ConfigError, load_config
+from baxter_guard.replay import METHODS
 from baxter_guard.robot import RobotFilesError
 
-
-class ReplayMethod(str, Enum):
-    proposed = "proposed"
-    proposed_max_radius = "proposed-max-radius"
-    previous = "previous"
-    previous_large = "previous-large"
+ReplayMethod = Enum("ReplayMethod", {name: name for name in METHODS}, type=str)
 
 
 @app.command("replay")
@@ -30,9 +26,8 @@ def replay_command(
                                          "replay's output; any other existing directory is refused).",
                                          metavar="OUT", show_default=False)],
     method: Annotated[ReplayMethod, typer.Option(
-        help="proposed: the paper's method; proposed-max-radius: with eq. 10's raw radius the max distance "
-             "(sphere_model.radius_quantile = 1); previous: its ref. [15]; previous-large: ref. [15] with the ROI "
-             "radius doubled (Table 1).")] = ReplayMethod.proposed,
+        help="; ".join(f"{name}: {description}" for name, (description, _) in METHODS.items()) + ".")
+    ] = ReplayMethod["guard"],
     labels: Annotated[bool, typer.Option("--labels", help="Also write labels/NNNNNN.png (uint8 label codes).")] = False,
     config: Annotated[Path, typer.Option("--config", "-c", help="TOML or YAML configuration file.")] = None,
 ) -> None:

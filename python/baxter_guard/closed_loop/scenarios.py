@@ -1,15 +1,24 @@
-"""Closed-loop scenarios as in the paper's §5.3 (Fig. 16-19): a hand on a scripted path in
-absolute time (it does not react to the robot), the method perceiving it, and what should happen."""
+"""Closed-loop scenarios as in the paper's §5.3 (Fig. 16-19): moving obstacles on scripted paths
+in absolute time (they do not react to the robot), the method perceiving them, and what should
+happen."""
 
 from __future__ import annotations
 
 from dataclasses import dataclass
 
-import numpy as np
+from baxter_guard.result import ARMS
 
-from baxter_guard.sim.paths import ApproachPath
-from baxter_guard.sim.scenes import passing_path, smoothstep
-from baxter_guard.sim.world import LEFT, World
+from .obstacles import HandApproach, HandPass, ObstacleMotion, ThrownBall
+
+DEFAULT_METHOD = "guard"  # replay.METHODS: the method the scenarios perceive with unless they compare methods
+
+# What a scenario can expect; its expectation holds when all of its conditions do.
+EXPECTATIONS = {
+    "avoid": "every arm keeps the true distance >= d_c",
+    "react": "every arm that an obstacle came within d_o of avoided (eq. 16 velocity non-zero)",
+    "no_avoidance": "no joint moves (deviation from the start < RESTORED_RAD)",
+    "restore": "the pose is restored after every obstacle has gone",
+}
 
 
 @dataclass(frozen=True)
@@ -18,48 +27,34 @@ class Scenario:
     description: str
     method: str  # replay.METHODS
     duration_s: float
-    expect: str  # "avoid", "no_avoidance" or "restore"
-    approach_gap_m: float  # where the hand stops, from the arm's surface at the ready pose (negative: inside it)
-    approach_start_s: float = 1.5  # the sphere model converges before (eq. 10, ~40 frames)
-    approach_duration_s: float = 0.8
-    leave_at_s: float | None = None  # the hand goes away again
-    passing: bool = False  # a vertical pass beside the arm instead of an approach
+    expect: tuple[str, ...]  # EXPECTATIONS
+    obstacles: tuple[ObstacleMotion, ...]
+
+    def __post_init__(self) -> None:
+        unknown = [e for e in self.expect if e not in EXPECTATIONS]
+        if unknown or not self.expect:
+            raise ValueError(f"scenario {self.name!r}: expect {self.expect!r}; choose from {list(EXPECTATIONS)}")
+        if not self.obstacles:
+            raise ValueError(f"scenario {self.name!r} has no obstacles")
+
+    @property
+    def arms(self) -> list[str]:
+        """The arms its obstacles go for, in ARMS order."""
+        targeted = {o.arm for o in self.obstacles}
+        return [arm for arm in ARMS if arm in targeted]
 
 
 SCENARIOS: dict[str, Scenario] = {s.name: s for s in (
-    Scenario("fast_approach", "a hand rushes at the left forearm (~0.6 m/s) to where the arm is", "proposed",
-             4.5, "avoid", approach_gap_m=-0.005),
-    Scenario("passing_by", "a hand passes the left arm 0.45 m away", "proposed", 4.0, "no_avoidance",
-             approach_gap_m=0.45, passing=True),
-    Scenario("approach_and_leave", "a hand comes to 10 cm of the left forearm, stays 1 s, and leaves", "proposed",
-             6.0, "restore", approach_gap_m=0.10, leave_at_s=3.3),
+    Scenario("fast_approach", "a hand rushes at the left forearm (~0.6 m/s) to where the arm is", DEFAULT_METHOD,
+             4.5, ("avoid",), (HandApproach(gap_m=-0.005),)),
+    Scenario("passing_by", "a hand passes the left arm 0.45 m away", DEFAULT_METHOD, 4.0, ("no_avoidance",),
+             (HandPass(gap_m=0.45, end_s=3.7),)),
+    Scenario("approach_and_leave", "a hand comes to 10 cm of the left forearm, stays 1 s, and leaves", DEFAULT_METHOD,
+             6.0, ("restore",), (HandApproach(gap_m=0.10, leave_at_s=3.3),)),
     Scenario("fast_approach_previous", "the fast approach perceived by the previous method (same ROI)", "previous",
-             4.5, "avoid", approach_gap_m=-0.005),
+             4.5, ("avoid",), (HandApproach(gap_m=-0.005),)),
+    Scenario("two_hands", "a hand rushes at each forearm at once (~0.6 m/s) to where the arm is", DEFAULT_METHOD,
+             3.5, ("react", "avoid"), (HandApproach(gap_m=-0.005, arm="left"), HandApproach(gap_m=-0.005, arm="right"))),
+    Scenario("thrown_object", "a 7 cm ball thrown past the left forearm at 3.5 m/s, 10 cm outside it (within d_o)",
+             DEFAULT_METHOD, 4.5, ("react", "avoid", "restore"), (ThrownBall(gap_m=0.10, nearest_s=1.8),)),
 )}
-
-APPROACH_DIRECTION = (0.4, 1.0, 0.5)  # from the front, outside and above the left arm, as in the simulator's scenes
-
-
-class HandPath:
-    """The palm centre over time (base frame), None when the hand is out of the scene."""
-
-    def __init__(self, scenario: Scenario, world: World):
-        self.scenario = scenario
-        q = world.ready()
-        target = 0.5 * (world.link_origin("left_upper_forearm", q) + world.link_origin("left_lower_forearm", q))
-        if scenario.passing:
-            self.path = passing_path(world, q, target, scenario.approach_gap_m)
-        else:
-            self.path = ApproachPath(world, LEFT, q, target, APPROACH_DIRECTION, scenario.approach_gap_m)
-        self.forearm_direction = self.path.direction_base
-
-    def palm_base(self, t: float) -> np.ndarray | None:
-        s = self.scenario
-        if s.passing:
-            return self.path.palm_base(smoothstep(t, s.approach_start_s, s.duration_s - 0.3))
-        if s.leave_at_s is not None and t >= s.leave_at_s + s.approach_duration_s:
-            return None
-        coming = smoothstep(t, s.approach_start_s, s.approach_start_s + s.approach_duration_s)
-        if s.leave_at_s is not None:
-            coming -= smoothstep(t, s.leave_at_s, s.leave_at_s + s.approach_duration_s)
-        return self.path.palm_base(coming)

@@ -1,0 +1,104 @@
+#include "baxter_guard/perception/surface_rules.hpp"
+
+#include "baxter_guard/perception/frame_result.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+namespace baxter_guard {
+
+float DepthNoise::margin(float z_m) const {
+  const double sigma_z = a_m + b_per_m * (z_m - 0.4) * (z_m - 0.4);
+  return static_cast<float>(std::max(min_m, sigmas * sigma_z));
+}
+
+void refineRobot(const RoiPoints& points, const std::vector<std::int32_t>& cluster,
+                 const std::vector<std::int8_t>& superpixel_labels, const SphereView& spheres,
+                 double robot_threshold_m, const DepthNoise& noise, bool refine, PointLabels& out) {
+  const std::size_t n = points.size();
+  out.model.assign(out.robot.begin(), out.robot.end());
+  if (!refine || spheres.updates->empty()) return;
+  const auto d_th = static_cast<float>(robot_threshold_m);
+  for (std::size_t i = 0; i < n; ++i) {
+    const std::int32_t k = points.nearest_point[i];
+    if (!spheres.learned(k)) continue;
+    const auto envelope = static_cast<float>((*spheres.envelopes)[k]);
+    const float outside = points.nearest_point_distance[i] - envelope;
+    if (superpixel_labels[cluster[i]] == kRobot) {
+      // A robot superpixel's point beyond its envelope by more than the sensor's noise is not robot.
+      if (outside > noise.margin(points.z[i]) && points.distance[i] >= d_th) {
+        out.robot[i] = out.model[i] = 0;
+        out.label[i] = kOther;
+        out.arms[i] = 0;
+      }
+    } else if (outside <= 0.0f) {
+      // Inside the learned envelope: robot, though its superpixel has no point within d_TH.
+      out.robot[i] = 1;
+      out.label[i] = kRobot;
+      out.arms[i] = 0;
+    }
+  }
+}
+
+void requireObjectContact(const RoiPoints& points, const std::vector<std::int32_t>& cluster,
+                          const Eigen::Matrix<double, 3, 2>& end_effectors, double contact_m,
+                          std::vector<std::int8_t>& superpixel_labels, PointLabels& out) {
+  const std::size_t k = superpixel_labels.size();
+  std::vector<float> nearest2(k, std::numeric_limits<float>::infinity());
+  const Eigen::Matrix<float, 3, 2> ee = end_effectors.cast<float>();
+  for (std::size_t i = 0; i < points.size(); ++i) {
+    if (superpixel_labels[cluster[i]] != kObject) continue;
+    for (int arm = 0; arm < 2; ++arm) {
+      const float dx = points.x[i] - ee(0, arm), dy = points.y[i] - ee(1, arm), dz = points.z[i] - ee(2, arm);
+      nearest2[cluster[i]] = std::min(nearest2[cluster[i]], dx * dx + dy * dy + dz * dz);
+    }
+  }
+  const auto contact2 = static_cast<float>(contact_m * contact_m);
+  for (std::size_t j = 0; j < k; ++j)
+    if (superpixel_labels[j] == kObject && nearest2[j] >= contact2) superpixel_labels[j] = kOther;
+  for (std::size_t i = 0; i < points.size(); ++i)
+    if (out.label[i] == kObject && superpixel_labels[cluster[i]] == kOther) out.label[i] = kOther;
+}
+
+void surfaceObstacles(const RoiPoints& points, const std::vector<std::int32_t>& cluster, const SphereView& spheres,
+                      const ArmLinks& links, double obstacle_radius_m, int min_points,
+                      std::vector<std::int8_t>& superpixel_labels, std::vector<std::uint8_t>& superpixel_arms,
+                      PointLabels& out) {
+  const std::size_t n = points.size(), k = superpixel_labels.size();
+  std::array<std::vector<std::int32_t>, 2> near;
+  for (auto& counts : near) counts.assign(k, 0);
+  std::fill(superpixel_arms.begin(), superpixel_arms.end(), 0);
+  const Eigen::Matrix3Xf centres = spheres.centres->cast<float>();
+  const auto d_obs = static_cast<float>(obstacle_radius_m);
+  for (std::size_t i = 0; i < n; ++i) {
+    out.arms[i] = 0;
+    if (out.robot[i] || out.label[i] == kObject) continue;
+    for (int arm = 0; arm < 2; ++arm) {
+      // delta_a(p) < d_obs for some sphere of the arm's movable links.
+      for (const std::int32_t s : links.spheres[arm]) {
+        const float dx = points.x[i] - centres(0, s), dy = points.y[i] - centres(1, s), dz = points.z[i] - centres(2, s);
+        const float reach = d_obs + static_cast<float>((*spheres.radii)[s]);
+        if (dx * dx + dy * dy + dz * dz < reach * reach) {
+          out.arms[i] |= static_cast<std::uint8_t>(1u << arm);
+          ++near[arm][cluster[i]];
+          break;
+        }
+      }
+    }
+  }
+  for (std::size_t j = 0; j < k; ++j)
+    for (int arm = 0; arm < 2; ++arm)
+      if (near[arm][j] >= min_points) superpixel_arms[j] |= static_cast<std::uint8_t>(1u << arm);
+  for (std::size_t j = 0; j < k; ++j) {
+    if (superpixel_labels[j] == kObstacle || superpixel_labels[j] == kOther)
+      superpixel_labels[j] = superpixel_arms[j] ? kObstacle : kOther;
+  }
+  for (std::size_t i = 0; i < n; ++i) {
+    if (out.robot[i] || out.label[i] == kObject) continue;
+    out.arms[i] = superpixel_arms[cluster[i]];
+    out.label[i] = out.arms[i] ? kObstacle : kOther;
+  }
+}
+
+}  // namespace baxter_guard

@@ -1,0 +1,62 @@
+#pragma once
+// The guard method's point-by-point rules on top of the paper's superpixels (docs/pipeline.md,
+// "The guard method"): robot superpixels refined against the learned sphere envelopes, the object
+// to operate held to touching the gripper, and obstacles found by their nearest points to the
+// sphere-model surface, the measure of eq. 13, instead of their superpixel mean to the axis (eq. 12).
+
+#include "baxter_guard/perception/classify.hpp"
+#include "baxter_guard/perception/roi.hpp"
+
+#include <Eigen/Core>
+
+#include <cstdint>
+#include <vector>
+
+namespace baxter_guard {
+
+/// Axial noise of the depth sensor, sigma_z(z) = a + b (z - 0.4)^2 metres (Kinect v1: Nguyen,
+/// Izadi & Lovell 2012), and the margin `sigmas` sigma_z, at least `min_m`, that a measured surface
+/// point may lie beyond the true surface.
+struct DepthNoise {
+  double a_m = 0.0012, b_per_m = 0.0019, sigmas = 3.0, min_m = 0.01;
+  float margin(float z_m) const;
+};
+
+/// The learned sphere model as the rules see it: x_k, r*_k, the envelopes R*_k and how often each
+/// sphere was updated; a sphere is learned after `learned_updates` updates.
+struct SphereView {
+  const Eigen::Matrix3Xd* centres = nullptr;
+  const std::vector<double>* radii = nullptr;
+  const std::vector<double>* envelopes = nullptr;
+  const std::vector<std::int32_t>* updates = nullptr;
+  int learned_updates = 0;
+  bool learned(std::int32_t k) const { return (*updates)[k] >= learned_updates && (*updates)[k] > 0; }
+};
+
+/// Robot points, before the sphere update (uses the previous frame's model). In a robot superpixel
+/// (eq. 9) a point stays robot unless its sphere is learned, it lies more than the noise margin
+/// outside that sphere's envelope (|p - x_k*| > R*_k + margin) and it is not within d_TH of the
+/// skeleton; released points become label kOther. Outside robot superpixels, a point inside a
+/// learned envelope (|p - x_k*| <= R*_k) is robot. `out.model` marks the points that update the
+/// sphere model: the robot points of robot superpixels only, so an envelope never grows from what
+/// it absorbed. With `refine` false the paper's labels stand and `out.model` = `out.robot`.
+void refineRobot(const RoiPoints& points, const std::vector<std::int32_t>& cluster,
+                 const std::vector<std::int8_t>& superpixel_labels, const SphereView& spheres,
+                 double robot_threshold_m, const DepthNoise& noise, bool refine, PointLabels& out);
+
+/// Eq. 11 held to contact: an object superpixel whose nearest point is `contact_m` or farther from
+/// both end-effectors is not the object (its label becomes kOther, its points candidates).
+void requireObjectContact(const RoiPoints& points, const std::vector<std::int32_t>& cluster,
+                          const Eigen::Matrix<double, 3, 2>& end_effectors, double contact_m,
+                          std::vector<std::int8_t>& superpixel_labels, PointLabels& out);
+
+/// Obstacles measured on the sphere surface: a non-robot point of a non-object superpixel is near
+/// arm a when delta_a(p) = min_k (|p - x_k| - r*_k) < d_obs over a's movable-link spheres; a
+/// superpixel with at least `min_points` such points is an obstacle of a, and its non-robot points
+/// are a's obstacle points. Replaces eq. 12's labels and bit masks.
+void surfaceObstacles(const RoiPoints& points, const std::vector<std::int32_t>& cluster, const SphereView& spheres,
+                      const ArmLinks& links, double obstacle_radius_m, int min_points,
+                      std::vector<std::int8_t>& superpixel_labels, std::vector<std::uint8_t>& superpixel_arms,
+                      PointLabels& out);
+
+}  // namespace baxter_guard
