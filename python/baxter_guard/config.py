@@ -122,6 +122,9 @@ class CollisionConfig(_Section):
     conservative: bool = Field(
         True, description="guard method: report the nearer of the filtered and the raw collision pair, so that "
         "the filter's lag never reports an approaching obstacle farther than it was measured")
+    carve_free_space: bool = Field(
+        True, description="guard method: a sphere is measured only where the camera does not see through it: the "
+        "distance runs from the obstacle point towards x_k to the first point that is not seen as empty space")
     jump_reset_m: float = Field(
         0.1, gt=0, le=2.0, description="guard method: the filter of eq. 13 restarts when the raw obstacle point "
         "jumps farther than this in one frame (another obstacle became the nearest)")

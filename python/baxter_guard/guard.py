@@ -46,6 +46,7 @@ def core_config(config: GuardConfig) -> _core.PipelineConfig:
     c.envelope_quantile = config.self_identification.envelope_quantile
     c.seed_spheres = config.sphere_model.seed_first_update
     c.jump_reset_m = config.collision.jump_reset_m
+    c.carve_free_space = config.collision.carve_free_space
     c.sphere_learned_updates = config.self_identification.learned_after_updates
     c.obstacle_min_points = config.obstacles.min_points
     c.object_contact_m = config.obstacles.object_contact_m

@@ -44,6 +44,8 @@ METHODS: dict[str, tuple[str, dict[str, dict]]] = {
                                  {"method": {"name": "guard"}, "sphere_model": {"occlusion_prior": False}}),
     "guard-unseeded-spheres": ("guard, spheres filtered from radius 0 (eq. 10 as printed)",
                                {"method": {"name": "guard"}, "sphere_model": {"seed_first_update": False}}),
+    "guard-uncarved": ("guard, spheres measured without free-space carving",
+                       {"method": {"name": "guard"}, "collision": {"carve_free_space": False}}),
     "guard-filtered-distance": ("guard, the filtered pair of eq. 13 alone is reported",
                                 {"method": {"name": "guard"}, "collision": {"conservative": False}}),
 }

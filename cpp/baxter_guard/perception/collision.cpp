@@ -1,12 +1,63 @@
 #include "baxter_guard/perception/collision.hpp"
 
+#include <array>
+#include <cmath>
 #include <limits>
 
 namespace baxter_guard {
 
+bool FreeSpace::free(const Eigen::Vector3d& q) const {
+  const Intrinsics& in = *intrinsics;
+  if (q.z() <= 0) return false;
+  const long u = std::lround(in.fx * q.x() / q.z() + in.cx), v = std::lround(in.fy * q.y() / q.z() + in.cy);
+  if (u < 0 || v < 0 || u >= in.width || v >= in.height) return false;
+  const std::uint16_t reading = depth[v * in.width + u];
+  if (reading == 0) return false;
+  return reading * in.depth_unit_m > q.z() + noise->margin(static_cast<float>(q.z()));
+}
+
+double FreeSpace::carvedDistance(const Eigen::Vector3d& p, const Eigen::Vector3d& centre, double radius,
+                                 Eigen::Vector3d& surface) const {
+  const Eigen::Vector3d towards = centre - p;
+  const double length = towards.norm();
+  const double start = length - radius;
+  if (length <= 0 || start <= 0) {  // p inside the sphere: nothing to carve
+    surface = length > 0 ? Eigen::Vector3d(centre - radius * towards / length) : centre;
+    return start;
+  }
+  const Eigen::Vector3d direction = towards / length;
+  const double end = length - 0.5 * radius, step = 0.005;
+  double t = start;
+  for (; t < end; t += step) {
+    surface = p + t * direction;
+    if (!free(surface)) return t;
+  }
+  surface = p + end * direction;
+  return end;
+}
+
 double RobotSurface::distance(const Eigen::Vector3d& p, Eigen::Vector3d& surface, std::int32_t& sphere) const {
   Eigen::Vector3d centre = p;
   double radius = 0.0, best = std::numeric_limits<double>::infinity();
+  if (centres && free_space) {
+    // The nearest few spheres by |p - x_k| - r*_k, each carved by free space; the least carved distance.
+    std::array<std::pair<double, std::int32_t>, kCarvedCandidates> nearest;
+    nearest.fill({std::numeric_limits<double>::infinity(), -1});
+    for (const std::int32_t k : *spheres) {
+      const double d = (p - centres->col(k)).norm() - (*radii)[k];
+      if (d >= nearest.back().first) continue;
+      std::size_t slot = nearest.size() - 1;
+      while (slot > 0 && nearest[slot - 1].first > d) nearest[slot] = nearest[slot - 1], --slot;
+      nearest[slot] = {d, k};
+    }
+    for (const auto& [d, k] : nearest) {
+      if (k < 0 || d >= best) continue;  // carving only lengthens a distance
+      Eigen::Vector3d carved_surface;
+      const double carved = free_space->carvedDistance(p, centres->col(k), (*radii)[k], carved_surface);
+      if (carved < best) best = carved, sphere = k, surface = carved_surface;
+    }
+    return best;
+  }
   if (centres) {
     // Sphere model: |p - x_k| - r*_k, nearest sphere first, ties to the lowest k.
     for (const std::int32_t k : *spheres) {

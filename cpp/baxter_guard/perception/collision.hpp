@@ -2,13 +2,30 @@
 // The collision pair of each arm and its filter (§3.5, eq. 13).
 
 #include "baxter_guard/perception/classify.hpp"
+#include "baxter_guard/perception/config.hpp"
 #include "baxter_guard/perception/frame_result.hpp"
+#include "baxter_guard/perception/surface_rules.hpp"
 
 #include <Eigen/Core>
 
 #include <vector>
 
 namespace baxter_guard {
+
+/// What the depth image says about the space in front of the robot model: a point the camera sees
+/// through (the reading at its pixel lies beyond it by more than the noise margin) is empty.
+struct FreeSpace {
+  const std::uint16_t* depth = nullptr;  // intrinsics.height x intrinsics.width, 0 = no reading
+  const Intrinsics* intrinsics = nullptr;
+  const DepthNoise* noise = nullptr;
+  /// True when the camera sees through `q` (camera frame); unknown (no reading, outside the image) is not free.
+  bool free(const Eigen::Vector3d& q) const;
+  /// The sphere (x_k, r_k) carved by free space along the ray from p to x_k: the distance from p
+  /// to the first point of the ray, between the sphere's surface and half its radius, that is not
+  /// seen through; `surface` gets that point. Where the camera sees the sphere's surface point
+  /// occupied or hidden this is the sphere distance |p - x_k| - r_k itself.
+  double carvedDistance(const Eigen::Vector3d& p, const Eigen::Vector3d& centre, double radius, Eigen::Vector3d& surface) const;
+};
 
 /// The robot model an obstacle point is measured against: spheres (proposed) or the fixed-radius
 /// neighbourhood of the movable segments (previous method).
@@ -19,6 +36,8 @@ struct RobotSurface {
   const std::vector<SegmentF>* segments = nullptr;  // previous method
   const std::vector<std::int32_t>* segment_ids = nullptr;
   double neighbourhood_radius = 0.0;
+  const FreeSpace* free_space = nullptr;  // guard method: spheres carved by the depth image
+  static constexpr int kCarvedCandidates = 4;  // the nearest spheres of a point that are carved
 
   /// Signed distance from p to the model's surface; `surface` gets the model point towards p.
   double distance(const Eigen::Vector3d& p, Eigen::Vector3d& surface, std::int32_t& sphere) const;

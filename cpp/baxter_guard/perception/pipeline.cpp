@@ -125,12 +125,14 @@ void Pipeline::process(const std::uint16_t* depth, const Eigen::VectorXd& q, dou
   out.timings_ms.emplace_back("obstacles", elapsedMs(lap));
 
   // Stage 9 (§3.5, eq. 13): the collision pair of each arm against the robot model.
+  const FreeSpace free_space{depth, &intrinsics_, &noise_};
   for (int arm = 0; arm < 2; ++arm) {
     RobotSurface surface;
     if (proposed) {
       surface.centres = &skeleton_.points_camera;
       surface.radii = &spheres_.radii();
       surface.spheres = &links_.spheres[arm];
+      if (guard && config_.carve_free_space) surface.free_space = &free_space;
     } else {
       surface.segments = &roi_filter_.segments();
       surface.segment_ids = &links_.segments[arm];
