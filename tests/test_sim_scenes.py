@@ -17,7 +17,7 @@ from baxter_guard.result import LABEL_OBJECT, LABEL_OBSTACLE, LABEL_OTHER, LABEL
 from baxter_guard.sim.kinect import KinectModel
 from baxter_guard.sim.raycast import PreparedScene
 from baxter_guard.sim.scenes import SCENES, build_scene
-from baxter_guard.sim.simulate import simulate
+from baxter_guard.sim.simulate import SCENE_FILE, simulate
 from baxter_guard.sim.truth import frame_truth
 from baxter_guard.sim.world import LEFT, RIGHT, World
 
@@ -125,9 +125,17 @@ def test_simulate_then_replay(tmp_path, world):
     frames = list(recording)
     assert [f.t for f in frames] == pytest.approx([0, 1 / 30, 2 / 30])
     assert all(f.depth.dtype == np.uint16 and (f.depth > 0).mean() > 0.5 for f in frames)
-    assert frames[0].truth_arms["left"]["distance"] > 0.3  # the hand starts far
+    start = frames[0].truth_arms["left"]["distance"]
+    assert start is None or start > 0.3  # the hand starts far (here, seed 4 tilts it out of view)
+    seeded = build_scene("hand_approach_forearm", world, np.random.default_rng(4))  # the seed places the scene
+    assert seeded.gap_m - 1e-3 <= frames[2].truth_arms["left"]["distance"] <= seeded.gap_m + 0.03
+    assert json.loads((recording_dir / SCENE_FILE).read_text())["parameters"] == seeded.parameters()
     again = simulate(world, "hand_approach_forearm", tmp_path / "rec2", GuardConfig().camera, frames=3, seed=4)
     assert all(np.array_equal(a.depth, b.depth) for a, b in zip(frames, Recording.open(again)))
+    other = Recording.open(simulate(world, "hand_approach_forearm", tmp_path / "rec3", GuardConfig().camera, frames=1,
+                                    seed=4, nominal=True))
+    nominal = build_scene("hand_approach_forearm", world)
+    assert nominal.gap_m - 1e-3 <= next(iter(other)).truth_arms["left"]["distance"] <= nominal.gap_m + 0.03
     summary = replay(recording_dir, tmp_path / "out", GuardConfig(), labels=True)
     lines = (tmp_path / "out" / "results.jsonl").read_text().splitlines()
     assert summary["frames"] == 3 and len(lines) == 3

@@ -3,6 +3,7 @@ model into a recording with ground truth (DESIGN §4)."""
 
 from __future__ import annotations
 
+import json
 from pathlib import Path
 from typing import Annotated, Optional
 
@@ -36,7 +37,8 @@ def simulate_command(
     scene: Annotated[Optional[str], typer.Argument(help="Scene name (see --list).", show_default=False)] = None,
     output: Annotated[Optional[Path], typer.Option("--output", "-o", help="Recording directory to write.")] = None,
     frames: Annotated[Optional[int], typer.Option("--frames", "-n", min=1, help="Frames (default: the scene's own).")] = None,
-    seed: Annotated[int, typer.Option(help="Seed of the sensor noise.")] = 0,
+    seed: Annotated[int, typer.Option(help="Seed of the scene's free parameters and, apart, of the sensor noise.")] = 0,
+    nominal: Annotated[bool, typer.Option("--nominal", help="The scene's nominal free parameters (the seed draws only the noise).")] = False,
     ideal: Annotated[bool, typer.Option("--ideal", help="No noise, quantisation, shadows or holes.")] = False,
     overwrite: Annotated[bool, typer.Option("--overwrite", help="Replace an existing recording.")] = False,
     list_scenes: Annotated[bool, typer.Option("--list", help="List the scenes and exit.")] = False,
@@ -47,6 +49,9 @@ def simulate_command(
     Example:
 
         baxter-guard simulate hand_approach_forearm -o rec/hand_approach_forearm --frames 150 --seed 1
+
+    The seed places the scene (gaps, directions, timing within each scene's ranges; --nominal keeps
+    them nominal) and, independently, draws the noise; both are in the recording's scene.json.
     """
     if list_scenes:
         console.print(scene_table())
@@ -55,7 +60,7 @@ def simulate_command(
     from baxter_guard.robot import load_robot
     from baxter_guard.sim.kinect import KinectModel
     from baxter_guard.sim.scenes import SCENES
-    from baxter_guard.sim.simulate import simulate
+    from baxter_guard.sim.simulate import SCENE_FILE, simulate
     from baxter_guard.sim.world import World
 
     if scene is None or output is None:
@@ -74,7 +79,9 @@ def simulate_command(
         with frame_progress() as bar:
             task = bar.add_task(scene, total=frames or SCENES[scene].default_frames)
             simulate(world, scene, output, effective.camera, frames, seed, kinect, overwrite,
-                     progress=lambda done, total: bar.update(task, completed=done, total=total))
+                     progress=lambda done, total: bar.update(task, completed=done, total=total), nominal=nominal)
     except (RecordingError, ValueError, FileExistsError) as e:
         raise fail(str(e)) from None
-    console.print(f"wrote {output}")
+    parameters = json.loads((output / SCENE_FILE).read_text())["parameters"]
+    console.print(", ".join(f"{name} = {value:.4g}" for name, value in parameters.items()))
+    console.print(f"wrote {output} (scene parameters in {output / SCENE_FILE})")

@@ -1,5 +1,6 @@
 """Scene objects that are not in the URDF (issue 4, part 3): a human hand and forearm, a table, a
-wall, a box to operate, and a sleeve over part of an arm (the paper's clothing experiment, §5.1).
+wall, boxes and a can to operate, a pole, a ball, a carried box, and a sleeve over part of an arm
+(the paper's clothing experiment, §5.1).
 
 Every prop is a trimesh primitive built once in its own frame and placed by T_base_body, wrapped
 in a `Body` whose kind is its ground-truth label (DESIGN §4); moving a prop only changes its pose,
@@ -73,6 +74,41 @@ def table(top_z_m: float = -0.55, x_range_m=(0.45, 1.25), y_range_m=(-0.9, 0.9),
 def wall(x_m: float = -1.0, width_m: float = 6.0, height_m: float = 4.0) -> Body:
     """A wall behind the robot, facing it (+x)."""
     return box("wall", LABEL_OTHER, (0.1, width_m, height_m), pose(t=(x_m - 0.05, 0.0, 0.0)))
+
+
+class RigidProp:
+    """A rigid prop of one mesh, built once in its own frame and placed by `body(T_base_prop)`."""
+
+    def __init__(self, name: str, kind: int, mesh: trimesh.Trimesh):
+        self.name, self.kind, self.mesh = name, kind, mesh
+
+    def body(self, T_base_prop: np.ndarray) -> Body:
+        return Body(self.name, self.kind, self.mesh, T_base_body=T_base_prop)
+
+
+def pole(diameter_m: float = 0.02, length_m: float = 1.2) -> RigidProp:
+    """A broomstick held by nobody: an obstacle cylinder along its own x axis, centred at its origin."""
+    mesh = trimesh.creation.cylinder(radius=0.5 * diameter_m, height=length_m, sections=48,
+                                     transform=pose(rotation_taking_x_to([0, 0, 1]).T))
+    return RigidProp("pole", LABEL_OBSTACLE, mesh)
+
+
+def ball(diameter_m: float = 0.07) -> RigidProp:
+    """A thrown ball: an obstacle sphere centred at its origin."""
+    return RigidProp("ball", LABEL_OBSTACLE, trimesh.creation.icosphere(subdivisions=4, radius=0.5 * diameter_m))
+
+
+def obstacle_box(name: str, extents_m) -> RigidProp:
+    """A box (carried or held by a person, so an obstacle) centred at its origin, axis-aligned in its frame."""
+    return RigidProp(name, LABEL_OBSTACLE, trimesh.creation.box(extents=extents_m))
+
+
+def held_can(diameter_m: float = 0.066, length_m: float = 0.12, depth_m: float = 0.06) -> RigidProp:
+    """The object to operate: a can between the gripper's fingers, its axis along the gripper's x
+    and its centre `depth_m` along the gripper's approach axis (z) from the gripper's frame."""
+    T_gripper_can = pose(rotation_taking_x_to([0, 0, 1]).T, (0.0, 0.0, depth_m))
+    mesh = trimesh.creation.cylinder(radius=0.5 * diameter_m, height=length_m, sections=48, transform=T_gripper_can)
+    return RigidProp("held_can", LABEL_OBJECT, mesh)
 
 
 class HeldBox:

@@ -9,6 +9,7 @@ import numpy as np
 import trimesh
 
 from baxter_guard.camera import look_at
+from baxter_guard.result import LABEL_OBSTACLE
 from baxter_guard.sim import props
 from baxter_guard.sim.meshes import Body
 from baxter_guard.sim.paths import ApproachPath, BallisticPath, JointStop, PassingPath, tilted
@@ -285,12 +286,18 @@ class BoxCarriedPast(Scene):
         self.motion = (self.uniform(0.25, 0.2, 0.35, name="motion_start_phase"),
                        self.uniform(0.85, 0.75, 0.9, name="motion_end_phase"))
         outward = draw_direction(self, (1.0, 0.0, 0.15), 10.0)
-        q = self.q_ready
-        self.path = PassingPath(world, LEFT, q, target, outward, (0.0, -1.0, 0.0), self.gap_m, travel_m=2.0,
-                                gap_at=lambda p: min(world.prop_gap([self.box_body(p)], arm, q) for arm in (LEFT, RIGHT)))
+        self.path = PassingPath(world, LEFT, self.q_ready, target, outward, (0.0, -1.0, 0.0), self.gap_m, travel_m=2.0,
+                                swept_gap=self.swept_gap)
 
     def box_body(self, centre_base: np.ndarray) -> Body:
         return self.box.body(props.pose(self.R_base_box, centre_base))
+
+    def swept_gap(self, start_base: np.ndarray, end_base: np.ndarray) -> float:
+        """The least gap to either arm of the box moved straight from `start_base` to `end_base`:
+        the gap of the volume it sweeps, the convex hull of the box at both ends (exact)."""
+        corners = np.vstack([self.box_body(p).mesh_base.vertices for p in (start_base, end_base)])
+        swept = Body("carried_box_swept", LABEL_OBSTACLE, trimesh.convex.convex_hull(corners), T_base_body=np.eye(4))
+        return min(self.world.prop_gap([swept], arm, self.q_ready, transient=True) for arm in (LEFT, RIGHT))
 
     def state(self, phase: float) -> SceneState:
         box = self.box_body(self.path.palm_base(smoothstep(phase, *self.motion)))
