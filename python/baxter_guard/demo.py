@@ -2,8 +2,9 @@
 on the embedded simulator (real Baxter meshes, Kinect v1 model), written to an output folder:
 summary.json, config.toml, and per scenario a plot and an animation.
 
-Scenarios are independent, so they run in parallel worker processes (`parallel.run_parallel`);
-each worker reports its steps for the progress display."""
+Scenarios are independent, so they run in parallel worker processes (`parallel.run_parallel`),
+the longest first so that the workers finish together; each worker reports its steps for the
+progress display."""
 
 from __future__ import annotations
 
@@ -54,9 +55,10 @@ def run_demo(config: GuardConfig, out_dir: Path, scenarios: list[str] | None = N
         elif kind == "step" and on_step:
             on_step(name, value)
 
-    results = run_parallel({name: (_run_scenario, (name, config_data, out_dir)) for name in names}, on_update, workers)
+    longest_first = sorted(names, key=lambda name: -SCENARIOS[name].duration_s)
+    results = run_parallel({name: (_run_scenario, (name, config_data, out_dir)) for name in longest_first}, on_update, workers)
     summary = {
-        "scenarios": results,
+        "scenarios": {name: results[name] for name in names},
         "thresholds": {"d_o": config.avoidance.start_distance_m, "d_c": config.avoidance.critical_distance_m,
                        "d_obs": config.obstacles.obstacle_radius_m},
     }

@@ -20,13 +20,19 @@ def _metres(value: float | None) -> str:
 
 def summary_table(summary: dict) -> Table:
     table = Table(title="closed-loop scenarios")
-    for column in ("scenario", "method", "expect", "met", "min true d (m)", "max EE error (mm)", "restore (s)",
+    for column in ("scenario", "method", "expect", "met", "min true d (m)", "avoided", "max EE error (mm)", "restore (s)",
                    "detection", "perception fps"):
-        table.add_column(column, justify="left" if column in ("scenario", "method", "expect") else "right")
+        table.add_column(column, justify="left" if column in ("scenario", "method", "expect", "avoided") else "right")
     for name, s in summary["scenarios"].items():
-        table.add_row(name, s["method"], s["expect"], "yes" if s["expectation_met"] else "[red]no[/]",
-                      _metres(s["min_true_distance_m"]), f"{1000 * s['max_end_effector_error_m']:.1f}",
-                      _metres(s["restore_time_s"]), f"{100 * s['detection_accuracy']:.0f} %", f"{s['perception_fps']:.0f}")
+        arms = s["arms"]
+        met = "yes" if s["expectation_met"] else "[red]no: " + ", ".join(e for e, ok in s["expectations"].items() if not ok) + "[/]"
+        targeted = s["obstacle_arms"]
+        min_true = (_metres(arms[targeted[0]]["min_true_distance_m"]) if len(targeted) == 1 else
+                    " / ".join(f"{arm[0].upper()} {_metres(arms[arm]['min_true_distance_m'])}" for arm in targeted))
+        table.add_row(name, s["method"], s["expect"], met, min_true,
+                      ", ".join(arm for arm, a in arms.items() if a["avoided"]) or "none",
+                      f"{1000 * s['max_end_effector_error_m']:.1f}", _metres(s["restore_time_s"]),
+                      f"{100 * s['detection_accuracy']:.0f} %", f"{s['perception_fps']:.0f}")
     return table
 
 
@@ -37,13 +43,15 @@ def demo(
     config: Annotated[Optional[Path], typer.Option("--config", "-c", help="TOML or YAML configuration file.")] = None,
 ) -> None:
     """Run the closed-loop avoidance scenarios on the simulator: a hand rushing at the left arm, one
-    passing by, one coming and leaving, and the rush seen by the previous method.
+    passing by, one coming and leaving, the rush seen by the previous method, a hand rushing at
+    each arm at once, and a ball thrown past the left arm.
 
     Prints a status line per simulated second and writes OUT/summary.json, OUT/<scenario>.png,
     OUT/<scenario>.gif and OUT/config.toml.
 
     Example: baxter-guard demo -o demo-output
     """
+    from baxter_guard.closed_loop import SCENARIOS
     from baxter_guard.demo import run_demo
 
     try:
@@ -59,9 +67,10 @@ def demo(
         def on_step(name: str, step) -> None:
             bar.advance(tasks[name])
             if abs(step.t - round(step.t)) < 1e-6:  # a status line per simulated second
-                d, truth = step.reported["left"], step.true_distance["left"]
-                bar.console.print(f"  {name} t={step.t:4.1f} s  left: perceived {_metres(d)} m, true {_metres(truth)} m, "
-                                  f"EE error {1000 * step.ee_error['left']:.1f} mm, avoiding: {step.avoiding['left']}")
+                for arm in SCENARIOS[name].arms:
+                    d, truth = step.reported[arm], step.true_distance[arm]
+                    bar.console.print(f"  {name} t={step.t:4.1f} s  {arm}: perceived {_metres(d)} m, true {_metres(truth)} m, "
+                                      f"EE error {1000 * step.ee_error[arm]:.1f} mm, avoiding: {step.avoiding[arm]}")
 
         try:
             summary = run_demo(effective, output, scenarios, on_start, on_step)

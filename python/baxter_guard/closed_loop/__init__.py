@@ -1,4 +1,4 @@
-"""The closed loop (issue 5): simulated Kinect → perception core → avoidance law → kinematic robot."""
+"""The closed loop: simulated Kinect → perception core → avoidance law → kinematic robot."""
 
 from baxter_guard.closed_loop.loop import ClosedLoop, LoopRun
 from baxter_guard.closed_loop.scenarios import SCENARIOS, Scenario

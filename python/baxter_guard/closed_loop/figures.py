@@ -1,6 +1,6 @@
-"""Figures of a closed-loop run (paper Fig. 16-19): distance over time with d_o and d_c, the left
-arm's joints, the end-effector errors; and an animation of the depth with labels, the sphere
-model and each arm's collision pair."""
+"""Figures of a closed-loop run (paper Fig. 16-19): for each arm an obstacle goes for, distance
+over time with d_o and d_c and the arm's joints; the end-effector errors; and an animation of the
+depth with labels, the sphere model and each arm's collision pair."""
 
 from __future__ import annotations
 
@@ -22,30 +22,36 @@ def _series(run: LoopRun, field: str, arm: str) -> np.ndarray:
 
 
 def loop_figure(path: Path, run: LoopRun, config: GuardConfig) -> Path:
+    """Per arm an obstacle goes for: its distances (true, visible truth, perceived) with d_o and
+    d_c, and its joints' deviation from the start; then both end-effector errors."""
     plt = pyplot()
     t = np.array([s.t for s in run.steps])
-    fig, axes = plt.subplots(3, 1, figsize=(9, 8.5), sharex=True)
-    ax = axes[0]
-    ax.plot(t, _series(run, "true_distance", "left"), color="black", lw=2, label="true (whole hand to arm mesh)")
-    ax.plot(t, _series(run, "visible_truth", "left"), color="0.5", lw=1, ls="--", label="true (visible hand points)")
-    ax.plot(t, _series(run, "reported", "left"), color="tab:red", lw=1.4, label=f"perceived ({run.scenario.method})")
-    for value, style, name in ((config.avoidance.start_distance_m, "--", "d_o"), (config.avoidance.critical_distance_m, "-.", "d_c")):
-        ax.axhline(value, color="tab:blue", ls=style, lw=0.9)
-        ax.text(t[-1], value, f" {name}", va="center", fontsize=8, color="tab:blue")
-    ax.set_ylim(0, 0.6)
-    ax.set_ylabel("left arm distance (m)")
-    ax.legend(fontsize=8, loc="upper right")
+    arms = run.scenario.arms
+    fig, axes = plt.subplots(2 * len(arms) + 1, 1, figsize=(9, 2.8 * (2 * len(arms) + 1) + 0.1), sharex=True)
     q = np.array([s.q for s in run.steps])
-    for i, name in enumerate(run.joint_names):
-        if name.startswith("left_"):
-            axes[1].plot(t, q[:, i] - run.q_start[i], lw=1.2, label=name)
-    axes[1].set_ylabel("joint − start (rad)")
-    axes[1].legend(fontsize=7, ncol=4, loc="upper right")
+    for row, arm in enumerate(arms):
+        ax = axes[2 * row]
+        ax.plot(t, _series(run, "true_distance", arm), color="black", lw=2, label="true (whole obstacles to arm mesh)")
+        ax.plot(t, _series(run, "visible_truth", arm), color="0.5", lw=1, ls="--", label="true (visible obstacle points)")
+        ax.plot(t, _series(run, "reported", arm), color="tab:red", lw=1.4, label=f"perceived ({run.scenario.method})")
+        for value, style, name in ((config.avoidance.start_distance_m, "--", "d_o"), (config.avoidance.critical_distance_m, "-.", "d_c")):
+            ax.axhline(value, color="tab:blue", ls=style, lw=0.9)
+            ax.text(t[-1], value, f" {name}", va="center", fontsize=8, color="tab:blue")
+        ax.set_ylim(0, 0.6)
+        ax.set_ylabel(f"{arm} arm distance (m)")
+        ax.legend(fontsize=8, loc="upper right")
+        joints_ax = axes[2 * row + 1]
+        for i, name in enumerate(run.joint_names):
+            if name.startswith(f"{arm}_"):
+                joints_ax.plot(t, q[:, i] - run.q_start[i], lw=1.2, label=name)
+        joints_ax.set_ylabel("joint − start (rad)")
+        joints_ax.legend(fontsize=7, ncol=4, loc="upper right")
+    ee_ax = axes[-1]
     for arm in ARMS:
-        axes[2].plot(t, 1000 * _series(run, "ee_error", arm), lw=1.2, label=f"{arm} end-effector")
-    axes[2].set_ylabel("task error (mm)")
-    axes[2].set_xlabel("t (s)")
-    axes[2].legend(fontsize=8)
+        ee_ax.plot(t, 1000 * _series(run, "ee_error", arm), lw=1.2, label=f"{arm} end-effector")
+    ee_ax.set_ylabel("task error (mm)")
+    ee_ax.set_xlabel("t (s)")
+    ee_ax.legend(fontsize=8)
     fig.suptitle(f"{run.scenario.name}: {run.scenario.description}", fontsize=10)
     try:
         return save_figure(fig, path)
