@@ -85,20 +85,26 @@ def run_method(step: Callable[[np.ndarray, float], object], frames: BenchFrames,
 
 def run_bench(robot: Robot, config: GuardConfig, frames_core: int = 300, frames_baseline: int = 10,
               progress: Callable[[str], None] | None = None) -> dict:
-    """bench.json content: {"frames", "valid_points", "methods": {"core", "reference_numpy", "pcl_primitives"}}.
+    """bench.json content: {"frames", "valid_points", "methods": {"core", "core_paper", "reference_numpy",
+    "pcl_primitives"}}: the configured method on the core, the paper's method (eq. 9-12) on the core, and
+    the paper's method in the numpy reference and with the PCL-primitive stages.
 
     The baselines run `frames_baseline` frames each; each method starts from a fresh state."""
     from .reference import ReferencePipeline
+    from .replay import method_config
 
     frames = bench_frames(robot, config)
-    pcl_config = config.model_copy(deep=True)
+    paper_config = method_config(config, "paper-quantile")
+    pcl_config = paper_config.model_copy(deep=True)
     pcl_config.method.stages = "pcl_primitives"
     core = Guard(config, robot, T_camera_base=frames.T_camera_base)
+    core_paper = Guard(paper_config, robot, T_camera_base=frames.T_camera_base)
     pcl = Guard(pcl_config, robot, T_camera_base=frames.T_camera_base)
-    reference = ReferencePipeline(config, robot, frames.T_camera_base)
+    reference = ReferencePipeline(paper_config, robot, frames.T_camera_base)
     tick = (lambda name: (lambda: progress(name))) if progress else (lambda name: None)
     methods = {
         "core": run_method(lambda d, t: core.step(d, frames.q, t), frames, frames_core, tick("core")),
+        "core_paper": run_method(lambda d, t: core_paper.step(d, frames.q, t), frames, frames_core, tick("core_paper")),
         "reference_numpy": run_method(lambda d, t: reference.step(d, frames.q, t), frames, frames_baseline,
                                       tick("reference_numpy")),
         "pcl_primitives": run_method(lambda d, t: pcl.step(d, frames.q, t), frames, frames_baseline,

@@ -352,6 +352,9 @@ class ReferencePipeline:
         T = np.asarray(T_camera_base, dtype=np.float64)
         if T.shape != (4, 4) or not np.isfinite(T).all():
             raise ValueError(f"T_camera_base must be a finite 4x4 matrix, got shape {T.shape}")
+        if config.method.name not in ("proposed", "previous"):
+            raise ValueError(f"the numpy reference implements the paper's method ('proposed') and the previous one, "
+                             f"not method.name = {config.method.name!r}")
         self.config = config
         self.robot = robot
         self.T_camera_base = T

@@ -6,14 +6,14 @@
 
 namespace baxter_guard {
 
-bool FreeSpace::free(const Eigen::Vector3d& q) const {
+FreeSpace::Seen FreeSpace::seen(const Eigen::Vector3d& q) const {
   const Intrinsics& in = *intrinsics;
-  if (q.z() <= 0) return false;
+  if (q.z() <= 0) return Seen::Unknown;
   const long u = std::lround(in.fx * q.x() / q.z() + in.cx), v = std::lround(in.fy * q.y() / q.z() + in.cy);
-  if (u < 0 || v < 0 || u >= in.width || v >= in.height) return false;
+  if (u < 0 || v < 0 || u >= in.width || v >= in.height) return Seen::Unknown;
   const std::uint16_t reading = depth[v * in.width + u];
-  if (reading == 0) return false;
-  return reading * in.depth_unit_m > q.z() + noise->margin(static_cast<float>(q.z()));
+  if (reading == 0) return Seen::Unknown;
+  return reading * in.depth_unit_m > q.z() + noise->margin(static_cast<float>(q.z())) ? Seen::Free : Seen::Occupied;
 }
 
 double FreeSpace::carvedDistance(const Eigen::Vector3d& p, const Eigen::Vector3d& centre, double radius,
@@ -27,13 +27,20 @@ double FreeSpace::carvedDistance(const Eigen::Vector3d& p, const Eigen::Vector3d
   }
   const Eigen::Vector3d direction = towards / length;
   const double end = length - 0.5 * radius, step = 0.005;
+  double unknown_from = -1.0;  // the first sample of the current run of unknown samples
   double t = start;
   for (; t < end; t += step) {
-    surface = p + t * direction;
-    if (!free(surface)) return t;
+    const Seen s = seen(p + t * direction);
+    if (s == Seen::Occupied) break;
+    if (s == Seen::Free)
+      unknown_from = -1.0;
+    else if (unknown_from < 0)
+      unknown_from = t;
   }
-  surface = p + end * direction;
-  return end;
+  if (t >= end) t = end;
+  if (unknown_from >= 0) t = unknown_from;
+  surface = p + t * direction;
+  return t;
 }
 
 double RobotSurface::distance(const Eigen::Vector3d& p, Eigen::Vector3d& surface, std::int32_t& sphere) const {

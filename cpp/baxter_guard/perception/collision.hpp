@@ -15,15 +15,19 @@ namespace baxter_guard {
 /// What the depth image says about the space in front of the robot model: a point the camera sees
 /// through (the reading at its pixel lies beyond it by more than the noise margin) is empty.
 struct FreeSpace {
+  enum class Seen { Free, Occupied, Unknown };
   const std::uint16_t* depth = nullptr;  // intrinsics.height x intrinsics.width, 0 = no reading
   const Intrinsics* intrinsics = nullptr;
   const DepthNoise* noise = nullptr;
-  /// True when the camera sees through `q` (camera frame); unknown (no reading, outside the image) is not free.
-  bool free(const Eigen::Vector3d& q) const;
-  /// The sphere (x_k, r_k) carved by free space along the ray from p to x_k: the distance from p
-  /// to the first point of the ray, between the sphere's surface and half its radius, that is not
-  /// seen through; `surface` gets that point. Where the camera sees the sphere's surface point
-  /// occupied or hidden this is the sphere distance |p - x_k| - r_k itself.
+  /// What the camera says of `q` (camera frame): Free when the reading at its pixel lies beyond q by
+  /// more than the noise margin, Occupied when it does not, Unknown without a reading or off the image.
+  Seen seen(const Eigen::Vector3d& q) const;
+  /// The sphere (x_k, r_k) carved by free space along the ray from p to x_k, sampled every 5 mm
+  /// from the sphere's surface to half its radius deep: the distance from p to the first Occupied
+  /// sample, or to the first of the Unknown samples just before it (a run of unknown samples between
+  /// free ones, such as a projector shadow, is crossed; one before an occupied sample is not), or to
+  /// the deepest sample. `surface` gets that point. Where the sphere's surface point is not seen
+  /// through this is the sphere distance |p - x_k| - r_k itself.
   double carvedDistance(const Eigen::Vector3d& p, const Eigen::Vector3d& centre, double radius, Eigen::Vector3d& surface) const;
 };
 

@@ -35,7 +35,8 @@ def bench(
         raise fail(str(e)) from None
     robot = load_robot(effective.robot, effective.skeleton.spacing_m)
     with Progress(console=console, transient=True) as bar:
-        tasks = {"core": bar.add_task("C++ core", total=frames),
+        tasks = {"core": bar.add_task(f"C++ core ({effective.method.name})", total=frames),
+                 "core_paper": bar.add_task("C++ core (paper's eq. 9-12)", total=frames),
                  "reference_numpy": bar.add_task("numpy reference", total=baseline_frames),
                  "pcl_primitives": bar.add_task("PCL primitives", total=baseline_frames)}
         results = run_bench(robot, effective, frames, baseline_frames, progress=lambda name: bar.advance(tasks[name]))
@@ -49,7 +50,7 @@ def bench(
         table.add_row(key, *(f"{m[key]:.2f}" for m in results["methods"].values()), style="bold")
     console.print(table)
     for name, ratio in results["speedup_core_vs"].items():
-        console.print(f"core is {ratio:.0f}x faster than {name}")
+        console.print(f"core ({effective.method.name}) takes {1 / ratio:.2f}x the time of {name}")
     if json_path:
         write_json_atomic(json_path, results)
         console.print(f"wrote {json_path}")
