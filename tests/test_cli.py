@@ -62,7 +62,7 @@ def test_bench_writes_the_documented_json(tmp_path):
     assert result.returncode == 0, result.stderr
     bench = json.loads((tmp_path / "bench.json").read_text())
     assert bench["frames"] == 5 and bench["valid_points"] == 640 * 480  # the wall fills the image
-    assert set(bench["methods"]) == {"core", "reference_numpy", "pcl_primitives"}
+    assert set(bench["methods"]) == {"core", "core_paper", "reference_numpy", "pcl_primitives"}
     for method in bench["methods"]:
         m = bench["methods"][method]
         assert 0 < m["median_ms"] <= m["p99_ms"]

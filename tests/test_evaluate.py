@@ -7,6 +7,7 @@ import json
 
 from PIL import Image
 
+from baxter_guard.replay import METHODS
 from baxter_guard.sim.scenes import SCENES
 
 from test_cli import run
@@ -36,7 +37,7 @@ def test_evaluate_short_scene_set(tmp_path):
     assert result.returncode == 0, result.stderr
     assert "Table 1" in result.stdout
     results = json.loads((out / "results.json").read_text())
-    assert set(results["methods"]) == {"proposed", "proposed_max_radius", "previous_same_roi", "previous_large_roi"}
+    assert set(results["methods"]) == set(METHODS)
     for method in results["methods"].values():
         assert KEYS <= set(method)
         assert 0.0 <= method["detection_accuracy"] <= 1.0

@@ -16,7 +16,7 @@ from baxter_guard.guard import Guard
 from baxter_guard.metrics import SceneScore, combine
 from baxter_guard.parallel import run_parallel
 from baxter_guard.recording import Recording
-from baxter_guard.replay import METHODS, iter_results, method_config
+from baxter_guard.replay import MAIN_METHODS, METHODS, iter_results, method_config
 from baxter_guard.result import ARMS
 from baxter_guard.robot import Robot
 
@@ -44,7 +44,7 @@ def score_method(recording: Recording, config: GuardConfig, robot: Robot, method
     meta = recording.meta
     guard = Guard(effective, robot, camera=meta.camera_config(effective.camera), T_camera_base=meta.T_camera_base)
     score = SceneScore(effective.obstacles.obstacle_radius_m, effective.avoidance.start_distance_m)
-    first_method = not key.labels
+    first_method = key.index < 0
     for record, result in iter_results(recording, guard):
         if record.truth_arms is None:
             raise ValueError(f"{recording.directory}: frame {record.index} has no ground truth (truth.jsonl)")
@@ -62,7 +62,7 @@ def score_method(recording: Recording, config: GuardConfig, robot: Robot, method
         if first_method and (true_min < key.true_distance or np.isinf(key.true_distance)):
             key.true_distance, key.index = true_min, record.index
             key.depth, key.truth_labels = record.depth, record.truth_labels
-        if record.index == key.index:
+        if record.index == key.index and method in MAIN_METHODS:  # the figures show the main methods only
             key.labels[method] = result.labels.copy()
         if progress:
             progress()
@@ -111,7 +111,7 @@ def evaluate_recordings(recordings: dict[str, Path], config: GuardConfig, robot:
         figures.distance_figure(
             out_dir / "figures" / f"{scene}_distance.png", np.array(any_score.series["t"]),
             {arm: any_score.series[arm]["truth"] for arm in ARMS},
-            {name: {arm: s.series[arm]["reported"] for arm in ARMS} for name, s in by_method.items()},
+            {name: {arm: s.series[arm]["reported"] for arm in ARMS} for name, s in by_method.items() if name in MAIN_METHODS},
             config.obstacles.obstacle_radius_m, config.avoidance.start_distance_m, config.avoidance.critical_distance_m,
             scene)
     results = {

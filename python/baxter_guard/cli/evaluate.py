@@ -17,6 +17,22 @@ def _percent(value: float | None) -> str:
     return "n/a" if value is None else f"{100 * value:.1f} %"
 
 
+def scenes_table(results: dict, methods: list[str]) -> Table:
+    """Detection accuracy and median distance error per scene for `methods`."""
+    table = Table(title="per scene: detection accuracy / median |d − d*|")
+    table.add_column("scene")
+    for name in methods:
+        table.add_column(name, justify="right")
+    for scene, by_method in results["scenes"].items():
+        cells = []
+        for name in methods:
+            m = by_method[name]
+            error = m["median_distance_error_m"]
+            cells.append(_percent(m["detection_accuracy"]) + ("" if error is None else f" / {1000 * error:.0f} mm"))
+        table.add_row(scene, *cells)
+    return table
+
+
 def results_table(results: dict) -> Table:
     table = Table(title="Table 1 analogue (all scenes pooled)")
     for column in ("method", "detection accuracy", "robot IoU", "unnecessary avoidance", "median |d − d*|", "fps"):
@@ -34,12 +50,16 @@ def evaluate_command(
     output: Annotated[Path, typer.Option("--output", "-o", help="Folder for results.json, figures and recordings.")] = Path("evaluation"),
     scenes: Annotated[Optional[list[str]], typer.Option("--scenes", "-s", help="Scenes to run (repeatable; default: all).")] = None,
     frames: Annotated[Optional[int], typer.Option("--frames", "-n", min=2, help="Frames per scene (default: each scene's own).")] = None,
-    seed: Annotated[int, typer.Option(help="Seed of the sensor noise.")] = 0,
+    seed: Annotated[int, typer.Option(help="Seed of the scenes' free parameters and of the sensor noise.")] = 0,
+    methods: Annotated[Optional[list[str]], typer.Option("--methods", "-m", help="Methods to score (repeatable; default: all, the ablation rows included).")] = None,
+    kinect_data: Annotated[Optional[Path], typer.Option(help="Folder of real Kinect v1 recordings for the composited scenes (default: $BAXTER_GUARD_KINECT_DATA; without it those scenes are left out).")] = None,
     recordings: Annotated[Optional[Path], typer.Option(help="Use the recordings in this folder (one sub-folder per scene) instead of simulating.")] = None,
     config: Annotated[Optional[Path], typer.Option("--config", "-c", help="TOML or YAML configuration.")] = None,
 ) -> None:
-    """Run the proposed method, the proposed method with eq. 10's max radius, the previous method
-    (same ROI) and the previous method (ROI x2) on the scenes and print the Table 1 analogue; write OUT/results.json and OUT/figures/*.png.
+    """Score every method (the guard method, the paper's with the quantile radius and exactly as
+    printed, the previous method with the same and a doubled ROI, and the guard method with each of
+    its rules switched off) on the scenes; print the Table 1 analogue and a per-scene table; write
+    OUT/results.json and OUT/figures/*.png.
 
     Simulated recordings are kept in OUT/recordings/<scene> for replay.
 
@@ -47,19 +67,38 @@ def evaluate_command(
 
         baxter-guard evaluate -o evaluation --scenes hand_approach_forearm --scenes hand_passing
     """
-    from baxter_guard.evaluate import METHODS, evaluate_recordings
+    import os
+
+    from baxter_guard.evaluate import evaluate_recordings
     from baxter_guard.recording import RecordingError
+    from baxter_guard.replay import MAIN_METHODS, METHODS
     from baxter_guard.robot import load_robot
+    from baxter_guard.sim.composited import COMPOSITED_SCENES
+    from baxter_guard.sim.real_depth import KINECT_DATA_ENV
     from baxter_guard.sim.scenes import SCENES
 
     try:
         effective = load_config(config)
     except ConfigError as e:
         raise fail(str(e)) from None
-    chosen = scenes or list(SCENES)
+    if kinect_data is not None:
+        if not kinect_data.is_dir():
+            raise fail(f"--kinect-data {kinect_data}: no such folder")
+        os.environ[KINECT_DATA_ENV] = str(kinect_data.resolve())  # the worker processes inherit it
+    has_real_data = bool(os.environ.get(KINECT_DATA_ENV))
+    chosen = scenes or [s for s in SCENES if has_real_data or s not in COMPOSITED_SCENES]
     unknown = [s for s in chosen if s not in SCENES]
     if unknown:
         raise fail(f"unknown scene(s) {', '.join(unknown)}; known scenes: {', '.join(SCENES)}")
+    if not has_real_data and any(s in COMPOSITED_SCENES for s in chosen):
+        raise fail(f"scenes {', '.join(s for s in chosen if s in COMPOSITED_SCENES)} need real Kinect v1 data: "
+                   f"--kinect-data DIR or {KINECT_DATA_ENV}")
+    if not scenes and not has_real_data:
+        console.print(f"left out {', '.join(COMPOSITED_SCENES)}: no real Kinect v1 data (--kinect-data or {KINECT_DATA_ENV})")
+    chosen_methods = methods or list(METHODS)
+    unknown = [m for m in chosen_methods if m not in METHODS]
+    if unknown:
+        raise fail(f"unknown method(s) {', '.join(unknown)}; known methods: {', '.join(METHODS)}")
     robot = load_robot(effective.robot, effective.skeleton.spacing_m)
     try:
         if recordings is None:
@@ -72,12 +111,14 @@ def evaluate_command(
         with frame_progress() as bar:
             from baxter_guard.recording import Recording
 
-            tasks = {s: bar.add_task(f"{s} x {len(METHODS)} methods", total=len(Recording.open(p)) * len(METHODS))
+            tasks = {s: bar.add_task(f"{s} x {len(chosen_methods)} methods", total=len(Recording.open(p)) * len(chosen_methods))
                      for s, p in found.items()}
-            results = evaluate_recordings(found, effective, robot, output, progress=lambda s: bar.advance(tasks[s]))
-    except (RecordingError, ValueError) as e:
+            results = evaluate_recordings(found, effective, robot, output, tuple(chosen_methods),
+                                          progress=lambda s: bar.advance(tasks[s]))
+    except (RecordingError, ValueError, FileNotFoundError) as e:
         raise fail(str(e)) from None
     console.print(results_table(results))
+    console.print(scenes_table(results, [m for m in MAIN_METHODS if m in chosen_methods] or chosen_methods[:3]))
     console.print(f"wrote {output / 'results.json'} and {output / 'figures'}")
 
 
