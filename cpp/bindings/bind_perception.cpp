@@ -87,7 +87,8 @@ void bindPerception(py::module_& m) {
       .def_property_readonly("p_robot_raw", [](const ArmCollision& a) { return optionalVector(a.valid, a.p_robot_raw); })
       .def_property_readonly("p_obstacle_raw", [](const ArmCollision& a) { return optionalVector(a.valid, a.p_obstacle_raw); })
       .def_readonly("sphere", &ArmCollision::sphere)
-      .def_readonly("obstacle_points", &ArmCollision::obstacle_points);
+      .def_readonly("obstacle_points", &ArmCollision::obstacle_points)
+      .def_readonly("closing_speed_mps", &ArmCollision::closing_speed_mps);
 
   py::class_<FrameResult, std::shared_ptr<FrameResult>>(m, "FrameResult", "One frame's output; arrays are views of it.")
       .def_property_readonly("labels", [](py::object self) {

@@ -69,6 +69,7 @@ def _arm(core_arm) -> ArmResult:
         p_obstacle_raw_camera=core_arm.p_obstacle_raw,
         sphere=core_arm.sphere if core_arm.sphere >= 0 else None,
         obstacle_points=core_arm.obstacle_points,
+        closing_speed_mps=core_arm.closing_speed_mps,
     )
 
 

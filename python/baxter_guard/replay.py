@@ -102,6 +102,7 @@ def result_line(record: FrameRecord, result: FrameResult, T_base_camera: np.ndar
         arms[name] = {
             "distance": arm.distance,
             "distance_raw": arm.distance_raw,
+            "closing_speed_mps": arm.closing_speed_mps,
             "p_robot": _point_base(T_base_camera, arm.p_robot_camera),
             "p_obstacle": _point_base(T_base_camera, arm.p_obstacle_camera),
         }

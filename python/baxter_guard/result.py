@@ -26,6 +26,7 @@ class ArmResult:
     p_obstacle_raw_camera: np.ndarray | None = None
     sphere: int | None = None  # index of the sphere (x_k) of the filtered pair
     obstacle_points: int = 0
+    closing_speed_mps: float | None = None  # how fast `distance` shrinks, m/s (filtered; > 0 approaching)
 
 
 @dataclass

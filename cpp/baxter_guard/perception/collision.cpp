@@ -87,13 +87,27 @@ double RobotSurface::distance(const Eigen::Vector3d& p, Eigen::Vector3d& surface
 
 Eigen::Vector3d CollisionFilter::filter(const Eigen::Vector3d& p_co) {
   if (has_ && jump_reset_m_ > 0 && (p_co - p_).norm() > jump_reset_m_) has_ = false;
+  if (!has_) has_speed_ = false;
   p_ = has_ ? Eigen::Vector3d(k_fo_ * p_ + (1.0 - k_fo_) * p_co) : p_co;  // eq. 13
   has_ = true;
   return p_;
 }
 
+double CollisionFilter::closingSpeed(double distance_m, double t_s) {
+  const double dt = t_s - previous_t_s_;
+  if (has_speed_ && dt > 0) {
+    const double raw = (previous_distance_m_ - distance_m) / dt;
+    speed_mps_ = k_fo_ * speed_mps_ + (1.0 - k_fo_) * raw;
+  } else if (!has_speed_) {
+    speed_mps_ = 0.0;
+  }
+  has_speed_ = true;
+  previous_distance_m_ = distance_m, previous_t_s_ = t_s;
+  return speed_mps_;
+}
+
 void collisionPair(const RoiPoints& points, const PointLabels& labels, int arm, const RobotSurface& surface,
-                   CollisionFilter& filter, ArmCollision& out, bool conservative) {
+                   CollisionFilter& filter, ArmCollision& out, bool conservative, double t_s) {
   out = ArmCollision{};
   const std::uint8_t bit = static_cast<std::uint8_t>(1u << arm);
   double best = std::numeric_limits<double>::infinity();
@@ -119,6 +133,7 @@ void collisionPair(const RoiPoints& points, const PointLabels& labels, int arm, 
     out.p_obstacle = out.p_obstacle_raw;
     out.distance = surface.distance(out.p_obstacle, out.p_robot, out.sphere);
   }
+  out.closing_speed_mps = filter.closingSpeed(out.distance, t_s);
 }
 
 }  // namespace baxter_guard

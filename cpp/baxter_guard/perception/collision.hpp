@@ -55,11 +55,17 @@ class CollisionFilter {
   explicit CollisionFilter(double k_fo, double jump_reset_m = 0.0) : k_fo_(k_fo), jump_reset_m_(jump_reset_m) {}
   /// p*_co(t) = k_fo p*_co(t-1) + (1 - k_fo) p_co(t); the first point after a gap passes as is.
   Eigen::Vector3d filter(const Eigen::Vector3d& p_co);
+  /// The speed at which the reported distance shrinks (m/s, > 0 approaching): the change since the
+  /// previous frame over the time between them, filtered with the same k_fo; 0 on the first frame
+  /// of an obstacle (after a gap or a jump).
+  double closingSpeed(double distance_m, double t_s);
   void reset() { has_ = false; }
 
  private:
   double k_fo_, jump_reset_m_;
   bool has_ = false;
+  bool has_speed_ = false;  // a previous distance of the same obstacle exists
+  double previous_distance_m_ = 0.0, previous_t_s_ = 0.0, speed_mps_ = 0.0;
   Eigen::Vector3d p_ = Eigen::Vector3d::Zero();
 };
 
@@ -67,6 +73,6 @@ class CollisionFilter {
 /// `conservative`: the reported pair is the nearer of the filtered and the raw one, so that the
 /// filter's lag never reports an approaching obstacle farther than it was measured.
 void collisionPair(const RoiPoints& points, const PointLabels& labels, int arm, const RobotSurface& surface,
-                   CollisionFilter& filter, ArmCollision& out, bool conservative = false);
+                   CollisionFilter& filter, ArmCollision& out, bool conservative = false, double t_s = 0.0);
 
 }  // namespace baxter_guard

@@ -26,6 +26,7 @@ struct ArmCollision {
   Eigen::Vector3d p_obstacle_raw = Eigen::Vector3d::Zero();
   std::int32_t sphere = -1;    // x_k of the filtered pair (proposed method), -1 otherwise
   std::int64_t obstacle_points = 0;
+  double closing_speed_mps = 0.0;  // how fast `distance` shrinks (filtered; > 0 approaching)
 };
 
 struct FrameResult {

@@ -40,7 +40,7 @@ void Pipeline::reset() {
   for (CollisionFilter& f : filters_) f.reset();
 }
 
-void Pipeline::process(const std::uint16_t* depth, const Eigen::VectorXd& q, double /*t*/, FrameResult& out) {
+void Pipeline::process(const std::uint16_t* depth, const Eigen::VectorXd& q, double t, FrameResult& out) {
   const bool guard = config_.method == Method::Guard;
   const bool proposed = config_.method == Method::Proposed || guard;
   const bool pcl_stages = config_.stages == Stages::PclPrimitives;
@@ -138,7 +138,7 @@ void Pipeline::process(const std::uint16_t* depth, const Eigen::VectorXd& q, dou
       surface.segment_ids = &links_.segments[arm];
       surface.neighbourhood_radius = config_.previous_radius_m;
     }
-    collisionPair(roi_, point_labels_, arm, surface, filters_[arm], out.arms[arm], guard && config_.conservative_distance);
+    collisionPair(roi_, point_labels_, arm, surface, filters_[arm], out.arms[arm], guard && config_.conservative_distance, t);
   }
   out.timings_ms.emplace_back("collision", elapsedMs(lap));
   out.timings_ms.emplace_back("total", std::chrono::duration<double, std::milli>(Clock::now() - start).count());
