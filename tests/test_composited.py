@@ -176,7 +176,7 @@ def test_the_person_comes_within_the_scripted_gap(office_scene, world):
     for phase in (0.0, 0.7, 1.0):
         frame = office_scene.render(office_scene.state(phase), CAMERA, KinectModel(), np.random.default_rng(1))
         distances[phase] = frame.truth_arms["left"].distance
-    assert distances[0.0] > 0.6
+    assert distances[0.0] > 0.45
     assert approach.gap_m - 0.01 <= distances[1.0] <= approach.gap_m + 0.03 < 0.3
     assert approach.gap_m - 0.01 <= distances[0.7] <= approach.gap_m + 0.03
     bodies = world.meshes.bodies(office_scene.q_ready)

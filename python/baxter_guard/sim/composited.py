@@ -18,9 +18,10 @@ distance of the person's points (the step is the distance left, so no point pass
 the way). The 10 real frames of each dump are cycled back and forth over the run, so the real
 noise (and the people's small motions) change every frame.
 
-Truth per arm: the exact distance from the visible person points (the moved points that won
-their pixel and have a reading, base frame) to the arm's meshes, with ArmSurfaces.distance,
-as frame_truth computes it for simulated props."""
+Truth per arm: the exact distance from the visible real points (the moved person points that won
+their pixel and the office's readings, both deprojected, base frame) to the arm's meshes, with
+ArmSurfaces.distance, as frame_truth computes it for simulated props: real furniture within
+reach of an arm is an obstacle as much as a person is."""
 
 from __future__ import annotations
 
@@ -208,10 +209,15 @@ class _Composited(Scene):
         frame = ping_pong(int(round(phase * (self.default_frames - 1))), self.real_frames)
         return CompositedState(self.q_ready, [], frame, [a.translation_base(phase) for a in self.approaches])
 
+    def _arms_box_base(self, bodies: list[Body]) -> tuple[np.ndarray, np.ndarray]:
+        """The axis-aligned box around both arms' meshes (base frame)."""
+        vertices = np.vstack([b.mesh_base.vertices for b in bodies if b.kind == LABEL_ROBOT and b.arm in (LEFT, RIGHT)])
+        return vertices.min(axis=0), vertices.max(axis=0)
+
     def render(self, state: CompositedState, camera: CameraConfig, kinect: KinectModel,
                rng: np.random.Generator) -> RenderedFrame:
         """Robot through the Kinect model, real people and real office, composited by the nearest
-        surface; truth from the visible person points."""
+        surface; truth from the visible real points (people and office)."""
         real_depth.check_camera(camera)
         bodies = self.world.meshes.bodies(state.q)
         robot_mm, hits = kinect.render(PreparedScene(bodies, self.T_camera_base_true), camera, rng)
@@ -220,10 +226,22 @@ class _Composited(Scene):
             [(a.person.frames_m[state.real_frame], a.person.masks[state.real_frame], R @ t_base)
              for a, t_base in zip(self.approaches, state.translations_base)], camera)
         depth, labels, winner = composite([robot_layer(robot_mm, hits.depth_m), people, background_layer(self.office_mm[state.real_frame])])
+        # The office is real furniture: where it comes within reach of an arm it is an obstacle as
+        # much as the people are, so the truth counts every visible real point, people and office.
         visible = (winner == 1) & (depth > 0)
-        points_base = to_base(people_camera[index[visible]], self.T_camera_base_true)
+        office = (winner == 2) & (depth > 0)
+        v, u = np.nonzero(office)
+        z = depth[v, u] / 1000.0
+        office_camera = np.column_stack([(u - camera.cx) * z / camera.fx, (v - camera.cy) * z / camera.fy, z])
+        office_base = to_base(office_camera, self.T_camera_base_true)
+        lower, upper = self._arms_box_base(bodies)
+        near = np.all((office_base > lower - OFFICE_REACH_M) & (office_base < upper + OFFICE_REACH_M), axis=1)
+        points_base = np.vstack([to_base(people_camera[index[visible]], self.T_camera_base_true), office_base[near]])
         arms = {name: self.world.surfaces.distance(bodies, i + 1, points_base) for i, name in enumerate(ARMS)}
         return RenderedFrame(depth, labels, arms)
+
+
+OFFICE_REACH_M = 0.6  # office points farther than this outside the arms' box cannot be within d_obs of them
 
 
 class RealPeopleOffice(_Composited):
