@@ -1,0 +1,151 @@
+"""The paper's method loses obstacles for four reasons; each has a scene built for it here, and the
+guard method is checked against the exact truth on it (the paper's method on the same frames shows
+the failure):
+
+1. eq. 12 tests the superpixel mean against the link axis: a hand whose superpixel also holds its
+   forearm has its mean far behind the palm;
+2. a hand touching the arm joins a robot superpixel and, by eq. 9, becomes robot;
+3. spheres the camera never saw keep radius 0: an obstacle above a hidden link is reported too far;
+4. a calibration error between the recorded and the true camera pose.
+
+The scenes are analytic: the test robot as capsules, exact ray casting, exact distances. (The
+simulator's scenes of the same kinds, on the real Baxter meshes with Kinect noise, are scored by
+`baxter-guard evaluate`.)"""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from baxter_guard.analytic import KIND_OBSTACLE, AnalyticScene, Box, Plane, Sphere, render, robot_capsules, true_arm_distance, visible_points
+from baxter_guard.config import GuardConfig
+from baxter_guard.guard import Guard
+from baxter_guard.metrics import detection_correct
+from baxter_guard.replay import method_config
+from baxter_guard.result import LABEL_OBSTACLE, LABEL_ROBOT
+
+from scenes import CAPSULE_RADIUS, T_CAMERA_BASE, joints, to_camera
+
+CONFIG = GuardConfig()
+D_OBS = CONFIG.obstacles.obstacle_radius_m
+LEARNING_FRAMES = 20  # the robot alone first: the sphere model learns (guard: learned after 10 updates)
+
+
+def wall() -> Plane:
+    return Plane(to_camera([-1.0, 0, 0]), T_CAMERA_BASE[:3, :3] @ np.array([1.0, 0, 0]))
+
+
+def run(robot, method: str, depths: list[np.ndarray]):
+    guard = Guard(method_config(CONFIG, method), robot, T_camera_base=T_CAMERA_BASE)
+    q = joints(robot)
+    for i, depth in enumerate(depths):
+        result = guard.step(depth, q, i / 30)
+    return result
+
+
+def frames(robot, obstacles: list[Sphere], objects: list[Box] = ()):
+    """(scene with the obstacles, its rendering, LEARNING_FRAMES robot-only frames + 5 with them)."""
+    capsules = robot_capsules(robot.skeleton.compute(joints(robot), T_CAMERA_BASE), CAPSULE_RADIUS)
+    empty = render(AnalyticScene(capsules, [], list(objects), wall()), CONFIG.camera)
+    scene = AnalyticScene(capsules, obstacles, list(objects), wall())
+    image = render(scene, CONFIG.camera)
+    return scene, image, [empty.depth] * LEARNING_FRAMES + [image.depth] * 5
+
+
+def true_left(scene, image) -> float:
+    return true_arm_distance(scene, 1, visible_points(image, CONFIG.camera, KIND_OBSTACLE))[0]
+
+
+def test_an_obstacle_is_found_by_its_nearest_points_not_its_superpixel_mean(test_robot):
+    """A palm 17 cm above the left upper arm and its forearm going up, then bending along the arm
+    35 cm above it: its superpixel's mean lies beyond d_obs of the axis, its nearest points do not."""
+    palm = np.array([0.0, 0.35, 0.8 + CAPSULE_RADIUS + 0.17 + 0.045])
+    centres = [palm] + [palm + [0, 0, 0.05 * i] for i in range(1, 4)]
+    centres += [centres[-1] + [0, -0.05 * i, 0] for i in range(1, 7)]
+    hand = [Sphere(to_camera(c), 0.045 if i == 0 else 0.035) for i, c in enumerate(centres)]
+    scene, image, depths = frames(test_robot, hand)
+    truth = true_left(scene, image)
+    assert truth == pytest.approx(0.17, abs=0.005)
+    assert run(test_robot, "paper", depths).arms["left"].distance is None  # eq. 12 misses it
+    guard = run(test_robot, "guard", depths).arms["left"]
+    assert guard.distance is not None and detection_correct(guard.distance, truth, D_OBS)
+    assert abs(guard.distance - truth) < 0.005
+
+
+@pytest.mark.parametrize("gap_m", [0.0, 0.01, 0.02])
+def test_a_hand_touching_the_arm_is_split_from_it(test_robot, gap_m):
+    """A hand-sized sphere `gap_m` from the left upper arm joins a robot superpixel (eq. 9); the
+    guard releases its points that lie outside the learned envelope by more than the noise margin
+    (~1.8 cm at 2 m). Its distance is then never below the truth and at most a few noise margins
+    above it: below d_c, where the avoidance law already moves at full speed."""
+    hand = Sphere(to_camera([0.0, 0.35, 0.8 + CAPSULE_RADIUS + gap_m + 0.05]), 0.05)
+    scene, image, depths = frames(test_robot, [hand])
+    truth = true_left(scene, image)
+    paper = run(test_robot, "paper", depths)
+    assert paper.arms["left"].distance is None
+    assert (paper.labels[image.kind == KIND_OBSTACLE] == LABEL_ROBOT).mean() > 0.5  # taken for the robot
+    guard = run(test_robot, "guard", depths)
+    hand_px = (image.kind == KIND_OBSTACLE) & (image.depth > 0)
+    assert (guard.labels[hand_px] == LABEL_OBSTACLE).mean() > 0.5
+    z_m = float(np.median(image.z_m[hand_px]))
+    noise = CONFIG.sensor_noise
+    margin_m = max(noise.margin_min_m, noise.margin_sigmas * (noise.sigma_a_m + noise.sigma_b_per_m * (z_m - 0.4) ** 2))
+    d = guard.arms["left"].distance
+    assert d is not None and truth - 0.005 <= d <= truth + 2.5 * margin_m
+    assert d < CONFIG.avoidance.critical_distance_m
+
+
+def test_an_obstacle_above_a_link_the_camera_never_saw_is_measured_at_its_surface(test_robot):
+    """A box near the camera hides the outer part of the left upper arm from the first frame on; a
+    hand 10 cm above that part stays in view above the box. The paper's hidden spheres keep radius 0
+    (the distance is to the axis, a capsule radius too far); the guard gives them the radius seen
+    on the rest of the segment."""
+    # The camera is at base (2, 0, 0.6); a box at x = 1.2 covers the rays to the arm's outer part.
+    R = T_CAMERA_BASE[:3, :3]
+    occluder = Box(to_camera([1.2, 0.165, 0.676]), R, np.array([0.02, 0.045, 0.022]))
+    hand = Sphere(to_camera([0.0, 0.42, 0.8 + CAPSULE_RADIUS + 0.10 + 0.05]), 0.05)
+    scene, image, depths = frames(test_robot, [hand], [occluder])
+    truth = true_left(scene, image)
+    assert truth == pytest.approx(0.10, abs=0.01)
+    paper = run(test_robot, "paper", depths)
+    skeleton = test_robot.skeleton.compute(joints(test_robot), T_CAMERA_BASE)
+    left = (skeleton.segment_arm[skeleton.point_segment] == 1) & skeleton.segment_movable[skeleton.point_segment]
+    hidden = left & (paper.sphere_counts == 0)
+    assert hidden.sum() >= 3 and (paper.sphere_radii[hidden] == 0.0).all()  # never seen: radius 0
+    assert not detection_correct(paper.arms["left"].distance, truth, D_OBS)
+    guard = run(test_robot, "guard", depths)
+    np.testing.assert_allclose(guard.sphere_radii[hidden], CAPSULE_RADIUS, atol=0.01)  # the segment's radius
+    assert detection_correct(guard.arms["left"].distance, truth, D_OBS)
+
+
+def rotated(T: np.ndarray, angle_deg: float, axis, offset_m) -> np.ndarray:
+    """T_camera_base with a rotation of `angle_deg` about `axis` and a translation `offset_m`
+    (camera frame) put in front of it: what a calibration off by that much records."""
+    a, k = np.radians(angle_deg), np.asarray(axis, float) / np.linalg.norm(axis)
+    K = np.array([[0, -k[2], k[1]], [k[2], 0, -k[0]], [-k[1], k[0], 0]])
+    E = np.eye(4)
+    E[:3, :3] = np.eye(3) + np.sin(a) * K + (1 - np.cos(a)) * K @ K
+    E[:3, 3] = offset_m
+    return E @ T
+
+
+@pytest.mark.parametrize("axis", [(1, 0, 0), (0, 1, 0), (0, 0, 1)])
+@pytest.mark.parametrize("gap_m", [0.05, 0.10])
+def test_a_calibration_error_still_finds_the_obstacle(test_robot, axis, gap_m):
+    """The recorded T_camera_base is 2 cm and 1.5 deg off the true one (the skeleton misses the arm
+    by up to ~7 cm at 2 m): the guard's envelopes learn where the arm really is and the hand `gap_m`
+    above it is reported within 2.5 cm. The paper's method loses it or errs by more than 2 cm when
+    the error tilts the camera about its x axis."""
+    hand = Sphere(to_camera([0.0, 0.35, 0.8 + CAPSULE_RADIUS + gap_m + 0.05]), 0.05)
+    scene, image, depths = frames(test_robot, [hand])
+    truth = true_left(scene, image)
+    recorded = rotated(T_CAMERA_BASE, 1.5, axis, 0.02 * np.roll(np.asarray(axis, float), 1))
+    reported = {}
+    for method in ("guard", "paper"):
+        guard = Guard(method_config(CONFIG, method), test_robot, T_camera_base=recorded)
+        for i, depth in enumerate(depths):
+            result = guard.step(depth, joints(test_robot), i / 30)
+        reported[method] = result.arms["left"].distance
+    assert reported["guard"] is not None and abs(reported["guard"] - truth) <= 0.025
+    if axis == (1, 0, 0):
+        assert reported["paper"] is None or abs(reported["paper"] - truth) > 0.02
