@@ -89,20 +89,33 @@ def simulate_scenes(scenes: list[str], folder: Path, config: GuardConfig, frames
     return run_parallel({s: (_simulate_scene, (s, data, Path(folder) / s, frames, seed)) for s in scenes}, on_update)
 
 
-def evaluate_recordings(recordings: dict[str, Path], config: GuardConfig, robot: Robot, out_dir: Path,
+def _score_scene(scene: str, directory: Path, config_data: dict, methods: tuple[str, ...], updates) -> tuple[dict, KeyFrame]:
+    """Every method on one recording, in a worker process; reports ("frame", None) per frame scored."""
+    from baxter_guard.config import config_from_dict
+    from baxter_guard.robot import load_robot
+
+    config = config_from_dict(config_data)
+    robot = load_robot(config.robot, config.skeleton.spacing_m)
+    recording = Recording.open(directory)
+    key = KeyFrame()
+    scores = {m: score_method(recording, config, robot, m, key, lambda: updates.put((scene, "frame", None)))
+              for m in methods}
+    return scores, key
+
+
+def evaluate_recordings(recordings: dict[str, Path], config: GuardConfig, out_dir: Path,
                         methods: tuple[str, ...] = tuple(METHODS), progress: Callable[[str], None] | None = None) -> dict:
-    """Score `methods` on every recording; write OUT/results.json, OUT/config.toml and figures."""
+    """Score `methods` on every recording (scenes in parallel worker processes); write
+    OUT/results.json, OUT/config.toml and figures."""
     from baxter_guard import figures
 
     out_dir = Path(out_dir)
+    data = config.model_dump(mode="json")
+    done = run_parallel({scene: (_score_scene, (scene, Path(d), data, tuple(methods))) for scene, d in recordings.items()},
+                        (lambda scene, kind, value: progress(scene)) if progress else None)
     scores: dict[str, dict[str, SceneScore]] = {}
-    for scene, directory in recordings.items():
-        recording = Recording.open(directory)
-        key = KeyFrame()
-        scores[scene] = {}
-        for method in methods:
-            tick = (lambda: progress(scene)) if progress else None
-            scores[scene][method] = score_method(recording, config, robot, method, key, tick)
+    for scene in recordings:
+        scores[scene], key = done[scene]
         by_method = scores[scene]
         figures.segmentation_figure(
             out_dir / "figures" / f"{scene}_segmentation.png", key.depth, key.truth_labels, key.labels,

@@ -72,7 +72,6 @@ def evaluate_command(
     from baxter_guard.evaluate import evaluate_recordings
     from baxter_guard.recording import RecordingError
     from baxter_guard.replay import MAIN_METHODS, METHODS
-    from baxter_guard.robot import load_robot
     from baxter_guard.sim.composited import COMPOSITED_SCENES
     from baxter_guard.sim.real_depth import KINECT_DATA_ENV
     from baxter_guard.sim.scenes import SCENES
@@ -99,7 +98,6 @@ def evaluate_command(
     unknown = [m for m in chosen_methods if m not in METHODS]
     if unknown:
         raise fail(f"unknown method(s) {', '.join(unknown)}; known methods: {', '.join(METHODS)}")
-    robot = load_robot(effective.robot, effective.skeleton.spacing_m)
     try:
         if recordings is None:
             found = _simulate_all(chosen, output / "recordings", effective, frames, seed)
@@ -113,7 +111,7 @@ def evaluate_command(
 
             tasks = {s: bar.add_task(f"{s} x {len(chosen_methods)} methods", total=len(Recording.open(p)) * len(chosen_methods))
                      for s, p in found.items()}
-            results = evaluate_recordings(found, effective, robot, output, tuple(chosen_methods),
+            results = evaluate_recordings(found, effective, output, tuple(chosen_methods),
                                           progress=lambda s: bar.advance(tasks[s]))
     except (RecordingError, ValueError, FileNotFoundError) as e:
         raise fail(str(e)) from None
