@@ -1,0 +1,140 @@
+// The guard method's rules on hand-made inputs: the envelope and its seeding, the occlusion prior,
+// the refinement of robot points, obstacles by their surface distance, free-space carving.
+#include "baxter_guard/perception/collision.hpp"
+#include "baxter_guard/perception/frame_result.hpp"
+#include "baxter_guard/perception/sphere_model.hpp"
+#include "baxter_guard/perception/surface_rules.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+using namespace baxter_guard;
+
+namespace {
+
+void addPoint(RoiPoints& p, float x, float y, float z, std::int32_t sphere, float sphere_distance, float axis_distance) {
+  p.x.push_back(x), p.y.push_back(y), p.z.push_back(z);
+  p.nearest_point.push_back(sphere);
+  p.nearest_point_distance.push_back(sphere_distance);
+  p.distance.push_back(axis_distance);
+  p.pixel.push_back(static_cast<std::int32_t>(p.x.size()) - 1);
+  p.segment.push_back(0);
+}
+
+}  // namespace
+
+TEST(SphereModel, SeededEnvelopeIsTheMaxAndTheFirstUpdateSetsTheRadius) {
+  RoiPoints p;
+  for (int i = 0; i < 20; ++i) addPoint(p, 0, 0, 0, 0, 0.01f * static_cast<float>(i + 1), 0.0f);
+  const std::vector<std::uint8_t> robot(20, 1);
+  SphereModel model(0.9, 20, 0.0, 0.75, 1.0, /*seed_first_update=*/true);
+  model.update(p, robot, 1);
+  EXPECT_NEAR(model.radii()[0], 0.15, 1e-6);      // the 15th of 20: no filtering from 0
+  EXPECT_NEAR(model.envelopes()[0], 0.20, 1e-6);  // the max
+  EXPECT_EQ(model.updates()[0], 1);
+  model.update(p, robot, 1);
+  EXPECT_NEAR(model.radii()[0], 0.15, 1e-6);  // eq. 10 from there on: a fixed point
+  EXPECT_EQ(model.updates()[0], 2);
+}
+
+TEST(SphereModel, SpheresNeverSeenTakeTheLargestRadiusOfTheirSegment) {
+  RoiPoints p;
+  for (int i = 0; i < 20; ++i) addPoint(p, 0, 0, 0, 0, 0.04f, 0.0f);
+  for (int i = 0; i < 20; ++i) addPoint(p, 0, 0, 0, 1, 0.06f, 0.0f);
+  const std::vector<std::uint8_t> robot(40, 1);
+  SphereModel model(0.9, 20, 0.0, 1.0, 1.0, true);
+  model.update(p, robot, 4);  // spheres 2 and 3 are never seen
+  model.applyOcclusionPrior({0, 0, 0, 1});  // 0, 1, 2 on segment 0; 3 alone on segment 1
+  EXPECT_NEAR(model.radii()[2], 0.06, 1e-6);
+  EXPECT_NEAR(model.envelopes()[2], 0.06, 1e-6);
+  EXPECT_EQ(model.radii()[3], 0.0);  // nothing seen on its segment
+  EXPECT_NEAR(model.radii()[0], 0.04, 1e-6);  // seen spheres keep their own
+}
+
+TEST(SurfaceRules, RobotPointsBeyondTheEnvelopeAndTheNoiseMarginAreReleased) {
+  // Sphere 0 learned with envelope 0.05 m. Points at z = 2 m: margin = 3 sigma_z(2) = 3 (0.0012 + 0.0019 1.6^2).
+  const DepthNoise noise;
+  const float margin = noise.margin(2.0f);
+  EXPECT_NEAR(margin, 3.0 * (0.0012 + 0.0019 * 1.6 * 1.6), 1e-6);
+  RoiPoints p;
+  addPoint(p, 0, 0, 2, 0, 0.05f + margin - 0.001f, 0.10f);  // within the margin: robot
+  addPoint(p, 0, 0, 2, 0, 0.05f + margin + 0.001f, 0.10f);  // beyond it: released
+  addPoint(p, 0, 0, 2, 0, 0.05f + margin + 0.001f, 0.07f);  // beyond it but within d_TH: robot
+  addPoint(p, 0, 0, 2, 0, 0.049f, 0.10f);                   // other superpixel, inside the envelope: robot
+  addPoint(p, 0, 0, 2, 0, 0.051f, 0.10f);                   // other superpixel, outside: unchanged
+  const std::vector<std::int32_t> cluster = {0, 0, 0, 1, 1};
+  const std::vector<std::int8_t> superpixels = {kRobot, kOther};
+  PointLabels labels;
+  labels.label = {kRobot, kRobot, kRobot, kOther, kOther};
+  labels.arms.assign(5, 0);
+  labels.robot = {1, 1, 1, 0, 0};
+  const Eigen::Matrix3Xd centres = Eigen::Matrix3Xd::Zero(3, 1);
+  const std::vector<double> radii = {0.045}, envelopes = {0.05};
+  const std::vector<std::int32_t> updates = {10};
+  const SphereView view{&centres, &radii, &envelopes, &updates, 10};
+  refineRobot(p, cluster, superpixels, view, 0.08, noise, true, labels);
+  EXPECT_EQ(labels.robot, (std::vector<std::uint8_t>{1, 0, 1, 1, 0}));
+  EXPECT_EQ(labels.label[1], kOther);
+  EXPECT_EQ(labels.model, (std::vector<std::uint8_t>{1, 0, 1, 0, 0}));  // absorbed points do not grow the model
+  // Not yet learned (9 < 10 updates): the paper's labels stand.
+  const std::vector<std::int32_t> young = {9};
+  const SphereView unlearned{&centres, &radii, &envelopes, &young, 10};
+  labels.robot = {1, 1, 1, 0, 0};
+  labels.label = {kRobot, kRobot, kRobot, kOther, kOther};
+  refineRobot(p, cluster, superpixels, unlearned, 0.08, noise, true, labels);
+  EXPECT_EQ(labels.robot, (std::vector<std::uint8_t>{1, 1, 1, 0, 0}));
+}
+
+TEST(SurfaceRules, ObstaclesAreSuperpixelsWithEnoughPointsNearTheSphereSurface) {
+  // One sphere of the left arm at the origin, radius 0.1: a point at 0.39 m is 0.29 < d_obs = 0.3 from its surface.
+  RoiPoints p;
+  for (int i = 0; i < 5; ++i) addPoint(p, 0.39f, 0, 0, 0, 0.39f, 0.39f);   // superpixel 0: 5 near points
+  for (int i = 0; i < 4; ++i) addPoint(p, 0, 0.39f, 0, 0, 0.39f, 0.39f);   // superpixel 1: 4 near points
+  addPoint(p, 0, 0, 0.41f, 0, 0.41f, 0.41f);                               // superpixel 1: one beyond
+  const std::vector<std::int32_t> cluster = {0, 0, 0, 0, 0, 1, 1, 1, 1, 1};
+  std::vector<std::int8_t> superpixels = {kOther, kOther};
+  std::vector<std::uint8_t> arms(2, 0);
+  PointLabels labels;
+  labels.label.assign(10, kOther);
+  labels.arms.assign(10, 0);
+  labels.robot.assign(10, 0);
+  const Eigen::Matrix3Xd centres = Eigen::Matrix3Xd::Zero(3, 1);
+  const std::vector<double> radii = {0.1}, envelopes = {0.1};
+  const std::vector<std::int32_t> updates = {1};
+  const SphereView view{&centres, &radii, &envelopes, &updates, 1};
+  ArmLinks links;
+  links.spheres[0] = {0};
+  surfaceObstacles(p, cluster, view, links, 0.3, 5, superpixels, arms, labels);
+  EXPECT_EQ(superpixels, (std::vector<std::int8_t>{kObstacle, kOther}));
+  EXPECT_EQ(arms, (std::vector<std::uint8_t>{1, 0}));
+  for (int i = 0; i < 5; ++i) EXPECT_EQ(labels.label[i], kObstacle);
+  for (int i = 5; i < 10; ++i) EXPECT_EQ(labels.label[i], kOther);
+}
+
+TEST(FreeSpace, CarvingStopsAtTheFirstPointTheCameraDoesNotSeeThrough) {
+  // A 1 x 200 image looking along +z: pixel u sees the ray x = (u - cx) z / fx.
+  Intrinsics in;
+  in.width = 200, in.height = 1, in.fx = in.fy = 100.0, in.cx = 0.0, in.cy = 0.0;
+  std::vector<std::uint16_t> depth(200, 3000);  // a wall at 3 m: everything in front is seen through
+  const DepthNoise noise;
+  const FreeSpace free_space{depth.data(), &in, &noise};
+  // The obstacle at x = 0.2, z = 1; the sphere at x = 0.6, z = 1, radius 0.2. Ray along +x at z = 1.
+  const Eigen::Vector3d p(0.2, 0.0, 1.0), centre(0.6, 0.0, 1.0);
+  Eigen::Vector3d surface;
+  // Pixels for x in [0.45, 0.5) (u 45..49) read 1 m: something is there, at the ray's depth.
+  for (int u = 45; u < 50; ++u) depth[u] = 1000;
+  const double d = free_space.carvedDistance(p, centre, 0.2, surface);
+  EXPECT_NEAR(d, 0.245, 0.0051);  // from the surface at 0.2 m, seen through up to x = 0.445
+  EXPECT_NEAR(surface.x(), 0.2 + d, 1e-12);
+  // No reading just before the occupied pixels: the unknown run is not crossed.
+  for (int u = 42; u < 45; ++u) depth[u] = 0;
+  EXPECT_NEAR(free_space.carvedDistance(p, centre, 0.2, surface), 0.215, 0.0051);
+  // A run of no readings between free ones (a shadow) is crossed.
+  for (int u = 42; u < 50; ++u) depth[u] = 3000;
+  for (int u = 42; u < 44; ++u) depth[u] = 0;
+  EXPECT_NEAR(free_space.carvedDistance(p, centre, 0.2, surface), 0.3, 0.0051);  // down to half the radius
+  // The sphere surface itself is occupied: the plain sphere distance.
+  depth[40] = 1000;
+  EXPECT_NEAR(free_space.carvedDistance(p, centre, 0.2, surface), 0.2, 1e-9);
+}
