@@ -11,6 +11,7 @@ from baxter_guard.camera import look_at
 T_CAMERA_BASE = look_at(eye_base=[2.0, 0, 0.6], target_base=[0.2, 0, 0.6])
 CAPSULE_RADIUS = 0.04
 OBSTACLE_RADIUS = 0.05
+HELD_OBJECT_Y_M = 0.7 + CAPSULE_RADIUS + 0.03  # the 6 cm cube touches the left tool's capsule
 
 
 def to_camera(p_base) -> np.ndarray:
@@ -26,10 +27,11 @@ def joints(robot) -> np.ndarray:
 
 
 def scene(robot, gap_m: float = 0.10, with_object: bool = True, with_obstacle: bool = True,
-          object_centre_y_m: float = 0.82):
+          object_centre_y_m: float = HELD_OBJECT_Y_M):
     """(AnalyticScene, skeleton) at `joints(robot)`: the obstacle's surface is `gap_m` above the
     surface of the left upper arm (link2 -> link3, base (0, 0.2..0.5, 0.8)); the object is a 6 cm
-    cube just beyond the left tool (base (0, 0.7, 0.8)), centred at base y = `object_centre_y_m`."""
+    cube at the left tool (which ends at base (0, 0.7, 0.8)), centred at base y = `object_centre_y_m`:
+    by default held, touching the cap of the tool's capsule."""
     skeleton = robot.skeleton.compute(joints(robot), T_CAMERA_BASE)
     obstacles = []
     if with_obstacle:

@@ -60,14 +60,17 @@ def thrown(world):
 PERCEPTION_MARGIN_M = 0.03
 
 
-def assert_no_phantom_avoidance(run, config, arm: str) -> None:
-    """Avoidance on `arm` starts once an obstacle is truly inside d_o of it (up to the perception
-    margin), not before: no phantom obstacles."""
+def assert_no_phantom_avoidance(run, config, arm: str, max_closing_mps: float = 1.0) -> None:
+    """Avoidance on `arm` starts once an obstacle truly is, or is predicted by the law's lead to be,
+    inside d_o of it (true distance − lead < d_o, up to the perception margin), not before: no
+    phantom obstacles. The lead is lead_time_s · closing speed, the closing speed at most
+    `max_closing_mps` (the obstacle's speed and the arm's own v_max: ~1 m/s for a rushing hand)."""
     d_o = config.avoidance.start_distance_m
     first_avoid = next((s for s in run.steps if s.avoiding[arm]), None)
     if first_avoid is not None:
-        truth = first_avoid.true_distance[arm]
-        assert truth is not None and truth < d_o + PERCEPTION_MARGIN_M, (first_avoid.t, truth)
+        truth, lead = first_avoid.true_distance[arm], first_avoid.lead_m[arm]
+        assert 0.0 <= lead <= config.avoidance.lead_time_s * max_closing_mps, (first_avoid.t, lead)
+        assert truth is not None and truth - lead < d_o + PERCEPTION_MARGIN_M, (first_avoid.t, truth, lead)
 
 
 def test_the_arm_avoids_and_keeps_its_task(run_and_summary):
@@ -177,7 +180,7 @@ def test_thrown_ball_keeps_d_c_and_the_pose_comes_back(thrown):
     assert summary["arms"]["left"]["threatened"]
     assert summary["arms"]["left"]["min_true_distance_m"] >= config.avoidance.critical_distance_m
     assert not summary["arms"]["right"]["threatened"] and not summary["arms"]["right"]["avoided"]
-    assert_no_phantom_avoidance(run, config, "left")
+    assert_no_phantom_avoidance(run, config, "left", max_closing_mps=THROWN.obstacles[0].speed_mps + config.avoidance.max_speed)
     assert summary["max_end_effector_error_m"] < 0.005
     assert summary["restore_time_s"] is not None and summary["restore_time_s"] < 3.5
     assert np.abs(run.steps[-1].q - run.q_start).max() < RESTORED_RAD

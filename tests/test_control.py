@@ -14,6 +14,7 @@ from baxter_guard.control import (
     avoidance_velocity,
     control_law,
     damped_pinv,
+    lead_distance_m,
     limit_joint_velocity,
     null_space_projector,
     null_space_term,
@@ -116,6 +117,57 @@ def test_avoidance_velocity_is_v_max_at_and_below_d_c():
         avoidance_velocity(p_obstacle + direction, p_obstacle, 0.1, 0.2, V_MAX)
     with pytest.raises(ValueError, match="p_robot"):
         avoidance_velocity(np.zeros(2), p_obstacle, D_O, D_C, V_MAX)
+
+
+def test_the_lead_is_eq_16_at_the_distance_predicted_ahead():
+    """An obstacle closing at v is seen lead_time·v nearer: eq. 16's speed at d − lead_time·v, along
+    the true direction; beyond d_o it already starts, below d_c it is v_max. A static or receding
+    obstacle (v ≤ 0) gets no lead: the paper's law."""
+    p_obstacle = np.array([0.5, 0.2, 0.1])
+    direction = np.array([2.0, -1.0, 2.0]) / 3.0
+    lead_time = 0.3
+    for closing in (0.2, 0.6, 1.0):
+        lead = lead_distance_m(closing, lead_time)
+        assert lead == pytest.approx(lead_time * closing, abs=1e-15)
+        for d in (0.1, 0.2, 0.3, 0.4):
+            seen = d - lead_time * closing
+            expected = 0.0 if seen >= D_O else V_MAX if seen <= D_C else (D_O - seen) / (D_O - D_C) * V_MAX
+            xdot_o = avoidance_velocity(p_obstacle + d * direction, p_obstacle, D_O, D_C, V_MAX, lead)
+            np.testing.assert_allclose(xdot_o, expected * direction, atol=1e-12)
+    # 0.6 m/s, 0.3 s ahead: 0.18 m nearer, so 0.30 m reads as 0.12 m and 0.2 m as 0.02 m (< d_c)
+    xdot_o = avoidance_velocity(p_obstacle + 0.3 * direction, p_obstacle, D_O, D_C, V_MAX, lead_distance_m(0.6, 0.3))
+    assert np.linalg.norm(xdot_o) == pytest.approx((0.25 - 0.12) / 0.17 * 0.3, abs=1e-12)
+    for receding in (0.0, -0.5):
+        assert lead_distance_m(receding, lead_time) == 0.0
+        for d in (0.1, 0.2, 0.3):
+            np.testing.assert_array_equal(
+                avoidance_velocity(p_obstacle + d * direction, p_obstacle, D_O, D_C, V_MAX, lead_distance_m(receding, lead_time)),
+                avoidance_velocity(p_obstacle + d * direction, p_obstacle, D_O, D_C, V_MAX))
+    assert lead_distance_m(0.6, 0.0) == 0.0  # lead_time 0: the paper's law
+    with pytest.raises(ValueError, match="lead_time_s"):
+        lead_distance_m(0.6, -0.1)
+    with pytest.raises(ValueError, match="closing_speed_mps"):
+        lead_distance_m(np.nan, 0.3)
+    with pytest.raises(ValueError, match="lead_m"):
+        avoidance_velocity(p_obstacle + 0.1 * direction, p_obstacle, D_O, D_C, V_MAX, -0.01)
+
+
+def test_controller_applies_the_lead_of_the_obstacles_closing_speed(baxter, q_ready):
+    """The controller's eq. 16 sees d − lead_time_s·max(0, closing speed): an obstacle 0.30 m away
+    (beyond d_o) closing at 0.5 m/s with a 0.2 s lead is avoided at the speed of 0.20 m; receding
+    at 0.5 m/s, or with lead_time_s = 0, it is not avoided."""
+    p_robot = forearm_point(baxter, q_ready)
+    direction = np.array([0.0, 0.6, 0.8])  # from the obstacle to the robot
+    p_obstacle = p_robot - 0.30 * direction
+    for lead_time, closing, seen in ((0.2, 0.5, 0.20), (0.2, -0.5, 0.30), (0.0, 0.5, 0.30)):
+        controller = left_controller(baxter, lead_time_s=lead_time)
+        controller.reset(q_ready)
+        command = controller.step(q_ready, Obstacle(p_robot, p_obstacle, FOREARM, closing))
+        assert command.distance == pytest.approx(0.30, abs=1e-12)
+        assert command.lead_m == pytest.approx(0.30 - seen, abs=1e-12)
+        speed = max(0.0, (D_O - seen) / (D_O - D_C) * V_MAX)
+        np.testing.assert_allclose(command.xdot_o_base, speed * direction, atol=1e-12)
+        assert command.alpha == (0.5 if speed > 0 else 0.0)
 
 
 # --- eq. 17, 19, 20, 18 on synthetic matrices ---------------------------------------------------

@@ -54,8 +54,7 @@ def test_roi_point_count_matches_an_independent_count(test_robot):
 
 
 def test_robot_and_obstacle_are_separated_and_the_distance_is_right(fine_robot, fine_config):
-    # The cube is held: it touches the tool's capsule (the guard method's object to operate).
-    scene, skeleton, image = rendered(fine_robot, fine_config.camera, gap_m=0.10, object_centre_y_m=0.7 + CAPSULE_RADIUS + 0.03)
+    scene, skeleton, image = rendered(fine_robot, fine_config.camera, gap_m=0.10)
     result = run(fine_robot, fine_config, image.depth, 60)
     robot_px = image.kind == KIND_ROBOT
     obstacle_px = image.kind == KIND_OBSTACLE
@@ -87,7 +86,7 @@ def test_sphere_radii_converge_to_the_cylinder_radius(fine_robot, fine_config):
 def test_object_near_the_end_effector_is_not_an_obstacle(test_robot):
     """Eq. 11: the paper's object to operate is any superpixel whose mean is within d_pd of an end-effector."""
     config = config_from_dict({"method": {"name": "proposed"}})
-    _, _, image = rendered(test_robot, config.camera, with_obstacle=False)
+    _, _, image = rendered(test_robot, config.camera, with_obstacle=False, object_centre_y_m=0.82)  # 9 cm beyond the tool
     result = run(test_robot, config, image.depth, 5)
     object_px = image.kind == KIND_OBJECT
     assert object_px.sum() > 100

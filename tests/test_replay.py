@@ -67,7 +67,7 @@ def test_results_have_the_documented_keys(replayed):
                                            "collision", "total"}
         assert set(line["arms"]) == set(ARMS)
         for arm in line["arms"].values():
-            assert set(arm) == {"distance", "distance_raw", "p_robot", "p_obstacle"}
+            assert set(arm) == {"distance", "distance_raw", "closing_speed_mps", "p_robot", "p_obstacle"}
     assert summary["frames"] == len(GAPS) and summary["median_ms"] > 0
     assert summary["fps"] == pytest.approx(1000 / summary["median_ms"])
     assert sorted(p.name for p in out.iterdir()) == ["config.toml", "labels", "results.jsonl"]
@@ -81,7 +81,7 @@ def test_distances_equal_those_of_guard_step(replayed, direct):
             assert line["arms"][name]["distance_raw"] == expected.arms[name].distance_raw
     # The scene is a meaningful one: the hand is found near the left arm, never near the right one.
     assert all(line["arms"]["left"]["distance"] is not None for line in lines)
-    assert all(line["arms"]["right"] == dict.fromkeys(("distance", "distance_raw", "p_robot", "p_obstacle"))
+    assert all(line["arms"]["right"] == dict.fromkeys(("distance", "distance_raw", "closing_speed_mps", "p_robot", "p_obstacle"))
                for line in lines)
     raw = [line["arms"]["left"]["distance_raw"] for line in lines]
     assert raw == sorted(raw, reverse=True)  # the hand approaches
@@ -108,19 +108,28 @@ def test_label_images_equal_the_frame_results(replayed, direct):
 
 def test_the_effective_config_is_written(replayed):
     written = config_from_dict(tomllib.loads((replayed[0] / "config.toml").read_text()))
-    assert written == method_config(CONFIG, "proposed")
+    assert written == method_config(CONFIG, "guard")
 
 
 def test_method_config():
-    assert method_config(CONFIG, "proposed") == CONFIG
+    assert method_config(CONFIG, "guard") == CONFIG
+    quantile = method_config(CONFIG, "paper-quantile")
+    assert quantile.method.name == "proposed" and quantile.sphere_model.radius_quantile == 0.75
     previous = method_config(CONFIG, "previous")
     assert previous.method.name == "previous" and previous.roi.radius_m == CONFIG.roi.radius_m
-    paper_radius = method_config(CONFIG, "proposed-max-radius")
-    assert paper_radius.method.name == "proposed" and paper_radius.sphere_model.radius_quantile == 1.0
+    paper = method_config(CONFIG, "paper")
+    assert paper.method.name == "proposed" and paper.sphere_model.radius_quantile == 1.0
     assert CONFIG.sphere_model.radius_quantile == 0.75
     large = method_config(CONFIG, "previous-large")
     assert large.method.name == "previous" and large.roi.radius_m == 2 * CONFIG.roi.radius_m
-    assert CONFIG.method.name == "proposed" and CONFIG.roi.radius_m == 0.4  # not modified in place
+    assert CONFIG.method.name == "guard" and CONFIG.roi.radius_m == 0.4  # not modified in place
+    # Each ablation row is the guard method with exactly one rule switched off.
+    default = CONFIG.model_dump()
+    for name in (m for m in METHODS if m.startswith("guard-")):
+        changed = method_config(CONFIG, name).model_dump()
+        switched = [(section, key) for section in default for key in default[section]
+                    if default[section][key] != changed[section][key]]
+        assert len(switched) == 1 and changed[switched[0][0]][switched[0][1]] is False, name
     with pytest.raises(ValueError, match="unknown method 'newest'"):
         method_config(CONFIG, "newest")
 
@@ -140,7 +149,7 @@ def test_previous_large_doubles_the_roi(tmp_path, test_robot):
         roi_points[method] = result.roi_points
     hand_points = int(((frame["truth_labels"] == LABEL_OBSTACLE) & (frame["depth"] > 0)).sum())
     assert hand_points > 300
-    assert roi_points["previous"] == roi_points["proposed"] == roi_points["proposed-max-radius"]
+    assert roi_points["previous"] == roi_points["guard"] == roi_points["paper"] == roi_points["paper-quantile"]
     assert abs(roi_points["previous-large"] - roi_points["previous"] - hand_points) <= 3
 
 
@@ -229,7 +238,7 @@ def test_cli_replay_writes_results_and_labels(tmp_path, recording_dir, guard_tom
     result = run("replay", str(recording_dir), "-o", str(tmp_path / "out"), "--labels", "--config", str(guard_toml))
     assert result.returncode == 0, result.stderr
     summary = " ".join(result.stdout.split())
-    assert f"{len(GAPS)} frames (proposed): median" in summary and "ms/frame" in summary and "fps" in summary
+    assert f"{len(GAPS)} frames (guard): median" in summary and "ms/frame" in summary and "fps" in summary
     assert str(tmp_path / "out") in result.stdout.replace("\n", "")
     assert [line["arms"] for line in results(tmp_path / "out")] == [line["arms"] for line in results(replayed[0])]
     assert len(list((tmp_path / "out" / "labels").iterdir())) == len(GAPS)
