@@ -22,11 +22,10 @@ SHORT = Scenario("short_approach_and_leave", "a hand comes to 10 cm of the left 
 TWO_HANDS = SCENARIOS["two_hands"]
 THROWN = SCENARIOS["thrown_object"]
 
-# The parts that depend on how early the perception method sees a fast obstacle.
-FAST_PERCEPTION = ("perception sees a hand rushing at ~0.6 m/s too late to keep d_c (min true distance 0.038 m "
-                   "with the paper's method, 0.05 m with guard, in fast_approach and two_hands)")
-BALL_PERCEPTION = ("a 7 cm ball at 3.5 m/s is within d_o for ~5 frames: the paper's method does not report it "
-                   "in time to react")
+# The part that depends on how fast the arm can open a gap to a fast obstacle.
+FAST_APPROACH = ("a hand rushing at ~0.6 m/s comes within d_c: with guard and the 0.5 s lead the min true distance "
+                 "is 0.075 / 0.074 m in two_hands (0.052 / 0.049 m without the lead); the blended avoidance moves "
+                 "the collision point at alpha * v_max = 0.15 m/s")
 
 
 @pytest.fixture(scope="module")
@@ -165,7 +164,7 @@ def test_two_hands_both_arms_move_away_and_keep_their_tasks(two_hands):
     assert summary["max_end_effector_error_m"] < 0.005
 
 
-@pytest.mark.xfail(reason=FAST_PERCEPTION, raises=AssertionError, strict=False)
+@pytest.mark.xfail(reason=FAST_APPROACH, raises=AssertionError, strict=False)
 def test_two_hands_both_arms_keep_the_critical_distance(two_hands):
     _, summary, config = two_hands
     for arm in ARMS:
@@ -186,7 +185,6 @@ def test_thrown_ball_keeps_d_c_and_the_pose_comes_back(thrown):
     assert np.abs(run.steps[-1].q - run.q_start).max() < RESTORED_RAD
 
 
-@pytest.mark.xfail(reason=BALL_PERCEPTION, raises=AssertionError, strict=False)
 def test_thrown_ball_is_avoided_while_within_d_o(thrown):
     """The left arm avoids while the ball is within d_o of it, or at most two control periods
     (67 ms, the ball moves ~23 cm) after it first was."""

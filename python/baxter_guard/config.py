@@ -136,6 +136,11 @@ class AvoidanceConfig(_Section):
     start_distance_m: float = Field(0.25, gt=0, description="d_o: avoidance starts below this distance (eq. 16)")
     critical_distance_m: float = Field(0.08, gt=0, description="d_c: full avoidance speed at or below this distance (eq. 16)")
     max_speed: float = Field(0.3, gt=0, le=5.0, description="v_max, m/s (eq. 16)")
+    lead_time_s: float = Field(
+        0.5, ge=0, le=2.0,
+        description="time-to-collision lead of eq. 16: the law sees the distance predicted this far ahead, "
+        "d - lead_time_s * max(0, closing speed), so an approaching obstacle gets the avoidance speed earlier while "
+        "a static or receding one is seen at its distance; 0 is the paper's law")
     restore_gain: float = Field(1.0, gt=0, description="K_r: gain of the restoring velocity (eq. 17), 1/s")
     task_gain: float = Field(2.0, ge=0, description="K_e: gain on the end-effector position error (eq. 18), 1/s")
     blend: float = Field(0.5, ge=0, le=1, description="alpha: avoidance vs. restoring blend in the null space (eq. 18)")

@@ -45,6 +45,7 @@ class Step:
     visible_truth: dict[str, float | None]  # visible obstacle points to the arm's surface
     reported: dict[str, float | None]  # the perception's filtered distance (eq. 13)
     avoiding: dict[str, bool]  # ẋ_o ≠ 0 (eq. 16)
+    lead_m: dict[str, float]  # how much nearer eq. 16 saw the obstacle: lead_time_s · max(0, closing speed)
     ee_error: dict[str, float]  # |x_d − x| of the end-effector task
     perception_ms: float
 
@@ -94,7 +95,7 @@ class ClosedLoop:
             result = self.guard.step(depth, q, t)
             _, visible = frame_truth(self.world.surfaces, hits, bodies, depth, self.world.T_camera_base)
             true_distance = obstacle_distances(self.world, bodies, obstacles)
-            step = Step(t, q.copy(), {}, {}, {}, {}, {}, result.timings_ms["total"])
+            step = Step(t, q.copy(), {}, {}, {}, {}, {}, {}, result.timings_ms["total"])
             q_next = q.copy()
             for arm in ARMS:
                 command = self.controllers[arm].step(q, arm_obstacle(self.world.robot, result, arm, q, self.T_base_camera))
@@ -103,6 +104,7 @@ class ClosedLoop:
                 step.visible_truth[arm] = visible[arm].distance
                 step.reported[arm] = result.arms[arm].distance
                 step.avoiding[arm] = bool(np.any(command.xdot_o_base != 0))
+                step.lead_m[arm] = command.lead_m
                 step.ee_error[arm] = float(np.linalg.norm(command.e_x_base))
             run.steps.append(step)
             if i % self.keep_every == 0:

@@ -50,7 +50,7 @@ SCENARIOS: dict[str, Scenario] = {s.name: s for s in (
     Scenario("passing_by", "a hand passes the left arm 0.45 m away", DEFAULT_METHOD, 4.0, ("no_avoidance",),
              (HandPass(gap_m=0.45, end_s=3.7),)),
     Scenario("approach_and_leave", "a hand comes to 10 cm of the left forearm, stays 1 s, and leaves", DEFAULT_METHOD,
-             6.0, ("restore",), (HandApproach(gap_m=0.10, leave_at_s=3.3),)),
+             8.0, ("restore",), (HandApproach(gap_m=0.10, leave_at_s=3.3),)),
     Scenario("fast_approach_previous", "the fast approach perceived by the previous method (same ROI)", "previous",
              4.5, ("avoid",), (HandApproach(gap_m=-0.005),)),
     Scenario("two_hands", "a hand rushes at each forearm at once (~0.6 m/s) to where the arm is", DEFAULT_METHOD,

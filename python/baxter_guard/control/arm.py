@@ -15,6 +15,7 @@ from .law import (
     avoidance_velocity,
     control_law,
     damped_pinv,
+    lead_distance_m,
     null_space_projector,
     null_space_term,
     restoring_velocity,
@@ -25,11 +26,13 @@ from .limits import limit_joint_velocity
 
 class Obstacle(NamedTuple):
     """The collision pair of an arm (§3.5) in the base frame: p_cr on the robot, rigidly attached
-    to frame `link` for the Jacobian J_o, and p_co on the obstacle."""
+    to frame `link` for the Jacobian J_o, and p_co on the obstacle; `closing_speed_mps` is how fast
+    their distance shrinks (> 0 approaching), for the law's time-to-collision lead."""
 
     p_robot_base: np.ndarray
     p_obstacle_base: np.ndarray
     link: str
+    closing_speed_mps: float = 0.0
 
 
 @dataclass(frozen=True)
@@ -41,6 +44,7 @@ class ArmCommand:
     joint_velocity_unlimited: np.ndarray  # θ̇_d of eq. 18 as the law gives it
     xdot_o_base: np.ndarray  # (3,) avoidance velocity ẋ_o (eq. 16); zeros without obstacle
     distance: float | None  # |p_cr − p_co|, None without obstacle
+    lead_m: float  # how much nearer eq. 16 saw the obstacle: lead_time_s · max(0, closing speed); 0 without obstacle
     e_x_base: np.ndarray  # (3,) end-effector position error x_d − x
     z_o: np.ndarray  # eq. 19
     z_r: np.ndarray  # eq. 20
@@ -65,6 +69,12 @@ class ArmController:
     parallel system (wrist and elbow rolled). The joint-space error vanishes only at the parallel
     system's pose, and since the parallel system holds the same end-effector target, e_r lies
     (to first order) in the null space of J_e where the law can remove it without disturbing the task.
+
+    Lead (eq. 16): the law sees the distance predicted config.lead_time_s ahead at the obstacle's
+    closing speed, d − lead_time_s · max(0, closing_speed_mps) (`law.lead_distance_m`), so a fast
+    approach gets the avoidance speed earlier, while the arm, at most v_max fast, still has the time
+    to open a gap; a static or receding obstacle is seen at its distance. lead_time_s = 0 is the
+    paper's law.
 
     Blend α (eq. 18): config.blend while an obstacle is inside d_o (ẋ_o ≠ 0), 0 otherwise. Without
     an obstacle z_o = 0, and a constant α would only scale the restoring term of eq. 20, designed to
@@ -196,16 +206,19 @@ class ArmController:
         xdot_e = task_velocity(self._xdot_d_base, e_x, cfg.task_gain)
         n = len(self.joint_names)
 
-        xdot_o, distance, z_o = np.zeros(3), None, np.zeros(n)
+        xdot_o, distance, lead_m, z_o = np.zeros(3), None, 0.0, np.zeros(n)
         if obstacle is not None:
-            if len(obstacle) != 3:
-                raise ValueError(f"obstacle must be (p_robot_base, p_obstacle_base, link), got {obstacle!r}")
+            if len(obstacle) not in (3, 4):
+                raise ValueError(
+                    f"obstacle must be (p_robot_base, p_obstacle_base, link[, closing_speed_mps]), got {obstacle!r}")
             p_robot_base = self._vector3("obstacle p_robot_base", obstacle[0])
             p_obstacle_base = self._vector3("obstacle p_obstacle_base", obstacle[1])
             frame = self._frame_id(obstacle[2], "obstacle link")
+            closing_speed_mps = float(obstacle[3]) if len(obstacle) == 4 else 0.0
             distance = float(np.linalg.norm(p_robot_base - p_obstacle_base))
+            lead_m = lead_distance_m(closing_speed_mps, cfg.lead_time_s)
             xdot_o = avoidance_velocity(p_robot_base, p_obstacle_base, cfg.start_distance_m,
-                                        cfg.critical_distance_m, cfg.max_speed)  # eq. 16
+                                        cfg.critical_distance_m, cfg.max_speed, lead_m)  # eq. 16 with the lead
             J_o = self._real.point_jacobian(frame, p_robot_base)
             z_o = null_space_term(xdot_o, J_o, N, Je_pinv, xdot_e)  # eq. 19
 
@@ -219,6 +232,7 @@ class ArmController:
             joint_velocity_unlimited=theta_dot,
             xdot_o_base=xdot_o,
             distance=distance,
+            lead_m=lead_m,
             e_x_base=e_x,
             z_o=z_o,
             z_r=z_r,

@@ -40,7 +40,8 @@ def _start_link(segment_name: str) -> str:
 
 def arm_obstacle(robot: Robot, result: FrameResult, arm: str, q: np.ndarray, T_base_camera: np.ndarray) -> Obstacle | None:
     """The filtered collision pair (eq. 13) of `arm` in the base frame, attached to the movable
-    link of that arm nearest the robot point; None without an obstacle."""
+    link of that arm nearest the robot point, with the perception's closing speed (0 when it has
+    none); None without an obstacle."""
     a = result.arms[arm]
     if a.distance is None:
         return None
@@ -53,4 +54,5 @@ def arm_obstacle(robot: Robot, result: FrameResult, arm: str, q: np.ndarray, T_b
     axis = end - start
     s = np.clip(np.einsum("ij,ij->i", p_robot - start, axis) / np.maximum(np.einsum("ij,ij->i", axis, axis), 1e-12), 0, 1)
     nearest = ids[np.argmin(np.linalg.norm(p_robot - (start + s[:, None] * axis), axis=1))]
-    return Obstacle(p_robot, p_obstacle, _start_link(skeleton.segment_names[nearest]))
+    closing_speed_mps = 0.0 if a.closing_speed_mps is None else float(a.closing_speed_mps)
+    return Obstacle(p_robot, p_obstacle, _start_link(skeleton.segment_names[nearest]), closing_speed_mps)

@@ -59,27 +59,43 @@ def null_space_projector(J: np.ndarray) -> np.ndarray:
     return np.eye(J.shape[1]) - V_range @ V_range.T
 
 
-def avoidance_velocity(p_robot: np.ndarray, p_obstacle: np.ndarray, d_o: float, d_c: float, v_max: float) -> np.ndarray:
-    """ẋ_o (3,), eq. 16, with d = |p_cr − p_co| and unit direction (p_cr − p_co)/d away from the
-    obstacle: 0 for d ≥ d_o; (d_o − d)/(d_o − d_c)·v_max along it for d_c < d < d_o; v_max along
-    it for d ≤ d_c. Coincident points (d < 1 nm) have no direction: ValueError."""
+def lead_distance_m(closing_speed_mps: float, lead_time_s: float) -> float:
+    """How much nearer the obstacle will be `lead_time_s` ahead at its closing speed (> 0
+    approaching): lead_time_s · max(0, closing_speed_mps). A static or receding obstacle gives 0."""
+    if not np.isfinite(closing_speed_mps):
+        raise ValueError(f"closing_speed_mps must be finite, got {closing_speed_mps}")
+    if not np.isfinite(lead_time_s) or lead_time_s < 0:
+        raise ValueError(f"lead_time_s must be finite and >= 0, got {lead_time_s}")
+    return float(lead_time_s) * max(0.0, float(closing_speed_mps))
+
+
+def avoidance_velocity(p_robot: np.ndarray, p_obstacle: np.ndarray, d_o: float, d_c: float, v_max: float,
+                       lead_m: float = 0.0) -> np.ndarray:
+    """ẋ_o (3,), eq. 16, with unit direction (p_cr − p_co)/|p_cr − p_co| away from the obstacle
+    and d = |p_cr − p_co| − lead_m the distance the law sees (lead_m = 0: the paper's law; with
+    `lead_distance_m` the distance predicted ahead): 0 for d ≥ d_o; (d_o − d)/(d_o − d_c)·v_max
+    along it for d_c < d < d_o; v_max along it for d ≤ d_c. Coincident points (|p_cr − p_co| < 1 nm)
+    have no direction: ValueError."""
     p_robot = _vector3("p_robot", p_robot)
     p_obstacle = _vector3("p_obstacle", p_obstacle)
     if not 0 < d_c < d_o:
         raise ValueError(f"need 0 < d_c < d_o, got d_c = {d_c}, d_o = {d_o}")
     if not v_max > 0:
         raise ValueError(f"v_max must be > 0, got {v_max}")
+    if not np.isfinite(lead_m) or lead_m < 0:
+        raise ValueError(f"lead_m must be finite and >= 0, got {lead_m}")
     offset = p_robot - p_obstacle
-    d = float(np.linalg.norm(offset))
+    distance = float(np.linalg.norm(offset))
+    d = distance - lead_m
     if d >= d_o:
         return np.zeros(3)
-    if d < MIN_DISTANCE_M:
+    if distance < MIN_DISTANCE_M:
         raise ValueError(
-            f"p_robot {p_robot} and p_obstacle {p_obstacle} coincide (d = {d:.3g} m): "
+            f"p_robot {p_robot} and p_obstacle {p_obstacle} coincide (d = {distance:.3g} m): "
             "the avoidance direction of eq. 16 is undefined"
         )
     speed = v_max if d <= d_c else (d_o - d) / (d_o - d_c) * v_max
-    return speed * offset / d
+    return speed * offset / distance
 
 
 def restoring_velocity(e_r: np.ndarray, K_r) -> np.ndarray:
