@@ -12,6 +12,7 @@ from baxter_guard.control import (
     ArmController,
     Obstacle,
     avoidance_velocity,
+    blend_weight,
     control_law,
     damped_pinv,
     lead_distance_m,
@@ -167,7 +168,7 @@ def test_controller_applies_the_lead_of_the_obstacles_closing_speed(baxter, q_re
         assert command.lead_m == pytest.approx(0.30 - seen, abs=1e-12)
         speed = max(0.0, (D_O - seen) / (D_O - D_C) * V_MAX)
         np.testing.assert_allclose(command.xdot_o_base, speed * direction, atol=1e-12)
-        assert command.alpha == (0.5 if speed > 0 else 0.0)
+        assert command.alpha == (0.75 if speed > 0 else 0.0)  # the default blend while avoiding
 
 
 # --- eq. 17, 19, 20, 18 on synthetic matrices ---------------------------------------------------
@@ -208,6 +209,55 @@ def test_control_law_is_eq_18_and_keeps_the_end_effector_velocity(rng):
     np.testing.assert_allclose(task_velocity(xdot_d, e_x, np.diag([1.0, 2.0, 3.0])), xdot_d + [1, 2, 3] * e_x)
     with pytest.raises(ValueError, match="alpha"):
         control_law(Je_pinv, N, xdot_d, e_x, 2.0, z_o, z_r, 1.5)
+
+
+def test_blend_weight_is_the_blend_only_while_avoiding():
+    for blend in (0.0, 0.3, 0.75, 1.0):
+        assert blend_weight(np.array([0.0, 1e-9, 0.0]), blend) == blend
+        assert blend_weight(np.array([0.1, -0.2, 0.05]), blend) == blend
+        assert blend_weight(np.zeros(3), blend) == 0.0
+    with pytest.raises(ValueError, match="blend must be in \\[0, 1\\], got 1.5"):
+        blend_weight(np.ones(3), 1.5)
+    with pytest.raises(ValueError, match="xdot_o"):
+        blend_weight(np.ones(2), 0.5)
+
+
+def test_controller_blends_z_o_and_z_r_while_avoiding_and_restores_in_full_otherwise(baxter, q_ready):
+    """Eq. 18 with the arm off its parallel system (e_r ≠ 0): with an obstacle inside d_o the
+    null-space part is exactly N[α z_o + (1 − α) z_r], α = blend; with the obstacle beyond d_o
+    (ẋ_o = 0, z_o = 0), or none, it is exactly N z_r, the restoring term in full."""
+    blend = 0.75
+    controller = left_controller(baxter, blend=blend)
+    controller.reset(q_ready)
+    idx = arm_indices(baxter)
+    q = q_ready.copy()
+    _, J_e = controller.end_effector_jacobian(q_ready)
+    N_ready = null_space_projector(J_e)
+    q[idx] += N_ready @ np.array([0.1, -0.05, 0.08, 0.0, 0.05, -0.1, 0.02])  # a self-motion away from the pose
+    _, J_e = controller.end_effector_jacobian(q)
+    Je_pinv, N = damped_pinv(J_e, 0.01), null_space_projector(J_e)
+    p_robot = forearm_point(baxter, q)
+    direction = np.array([0.0, 0.6, 0.8])
+    cases = ((Obstacle(p_robot, p_robot - 0.15 * direction, FOREARM), blend),  # inside d_o: avoiding
+             (Obstacle(p_robot, p_robot - 0.40 * direction, FOREARM), 0.0),  # beyond d_o
+             (None, 0.0))
+    for obstacle, alpha in cases:
+        command = controller.step(q, obstacle)
+        controller.reset(q_ready)  # the parallel system back at the ready pose: the same e_r each case
+        assert command.alpha == alpha
+        assert np.linalg.norm(command.z_r) > 0.05
+        if alpha:
+            assert np.linalg.norm(command.xdot_o_base) > 0 and np.linalg.norm(command.z_o) > 0.05
+        else:
+            np.testing.assert_array_equal(command.z_o, 0.0)
+        task = Je_pinv @ (2.0 * command.e_x_base)
+        np.testing.assert_allclose(command.joint_velocity_unlimited,
+                                   task + N @ (alpha * command.z_o + (1 - alpha) * command.z_r), rtol=0, atol=1e-12)
+        if not alpha:
+            np.testing.assert_allclose(command.joint_velocity_unlimited, task + N @ command.z_r, rtol=0, atol=1e-12)
+            # eq. 20 in full: the joints move along e_r at the asked speed K_r |e_r| (J_r = I)
+            e_r = q_ready[idx] - q[idx]
+            assert e_r @ command.joint_velocity_unlimited == pytest.approx(e_r @ e_r, rel=1e-9)
 
 
 # --- joint limits -------------------------------------------------------------------------------
@@ -304,7 +354,7 @@ def test_null_space_terms_leave_the_end_effector_velocity_unchanged(baxter, q_re
     controller.set_target(x_d)
     p_robot = forearm_point(baxter, q_ready)
     command = controller.step(q_ready, Obstacle(p_robot, p_robot + [0.0, -0.15, 0.0], FOREARM))
-    assert command.alpha == 0.5 and np.linalg.norm(command.z_o) > 0.1
+    assert command.alpha == 0.75 and np.linalg.norm(command.z_o) > 0.1
     np.testing.assert_array_equal(command.joint_velocity, command.joint_velocity_unlimited)  # within limits
     Je_pinv = damped_pinv(J_e, 0.01)
     np.testing.assert_allclose(J_e @ command.joint_velocity, J_e @ Je_pinv @ (2.0 * command.e_x_base), atol=1e-9)
@@ -384,7 +434,7 @@ def test_closed_loop_forearm_avoids_a_fixed_obstacle_and_the_pose_is_restored(ba
         q[idx] += DT * command.joint_velocity
     assert distances[0] == pytest.approx(0.12, abs=1e-12)
     assert np.all(np.diff(distances) > -1e-9)
-    assert distances[-1] > 0.17  # balances the restoring term inside d_o (alpha = 0.5)
+    assert distances[-1] > 0.21  # balances the restoring term inside d_o (alpha = 0.75: at 0.22 m)
     assert max(hand_errors) < 0.02
     np.testing.assert_allclose(controller.q_parallel, q_ready[idx], atol=1e-9)
     assert np.abs(q[idx] - q_ready[idx]).max() > 0.1

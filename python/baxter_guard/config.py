@@ -64,9 +64,10 @@ class SuperpixelConfig(_Section):
 
 class SelfIdentificationConfig(_Section):
     robot_threshold_m: float = Field(
-        0.08, gt=0, le=1.0,
+        0.10, gt=0, le=1.0,
         description="d_TH: a superpixel with a point this near the skeleton is robot (eq. 9); Remark 5's rule "
-        "(just above every robot superpixel's nearest point) on the simulated Baxter gives 0.075 m")
+        "(just above every robot superpixel's nearest point) on the simulated Baxter gives 0.075 m seen from the "
+        "front and 0.092 m seen from the side (the elbow housings)")
     refine_robot: bool = Field(
         True, description="guard method: a robot superpixel's point more than the sensor's noise margin outside its "
         "learned sphere envelope is released, and a point inside a learned envelope is robot")
@@ -143,7 +144,11 @@ class AvoidanceConfig(_Section):
         "a static or receding one is seen at its distance; 0 is the paper's law")
     restore_gain: float = Field(1.0, gt=0, description="K_r: gain of the restoring velocity (eq. 17), 1/s")
     task_gain: float = Field(2.0, ge=0, description="K_e: gain on the end-effector position error (eq. 18), 1/s")
-    blend: float = Field(0.5, ge=0, le=1, description="alpha: avoidance vs. restoring blend in the null space (eq. 18)")
+    blend: float = Field(
+        0.75, ge=0, le=1,
+        description="alpha: avoidance vs. restoring blend in the null space (eq. 18) while an obstacle is inside d_o; "
+        "0 (the restoring term in full) otherwise. The collision point moves away at about alpha * v_max: 0.75 keeps "
+        "a hand rushing at ~0.6 m/s beyond d_c")
     damping: float = Field(0.01, ge=0, description="damping of the pseudo-inverse near singularities")
 
     @model_validator(mode="after")

@@ -3,6 +3,7 @@
 from .arm import ArmCommand, ArmController, Obstacle
 from .law import (
     avoidance_velocity,
+    blend_weight,
     control_law,
     damped_pinv,
     lead_distance_m,
@@ -18,6 +19,7 @@ __all__ = [
     "ArmController",
     "Obstacle",
     "avoidance_velocity",
+    "blend_weight",
     "control_law",
     "damped_pinv",
     "lead_distance_m",

@@ -13,6 +13,7 @@ from ..robot import PinocchioRobot, Robot
 from .jacobian import ArmJacobians
 from .law import (
     avoidance_velocity,
+    blend_weight,
     control_law,
     damped_pinv,
     lead_distance_m,
@@ -78,7 +79,9 @@ class ArmController:
 
     Blend α (eq. 18): config.blend while an obstacle is inside d_o (ẋ_o ≠ 0), 0 otherwise. Without
     an obstacle z_o = 0, and a constant α would only scale the restoring term of eq. 20, designed to
-    realise ẋ_r exactly, down by (1 − α).
+    realise ẋ_r exactly, down by (1 − α). While avoiding, the collision point moves away at about
+    α·|ẋ_o| (eq. 19 realises ẋ_o, eq. 20 pulls back with the rest), so α sets how fast the arm opens
+    a gap to a rushing obstacle, and the gate keeps a high α from slowing the return afterwards.
 
     Damping: J_e† of the task term is damped (config.damping, eq. 15); the null-space projector
     N = I − J_e⁺J_e uses the exact pseudo-inverse so the avoidance and restoring terms never move
@@ -224,7 +227,7 @@ class ArmController:
 
         xdot_r = restoring_velocity(self._q_parallel - q_arm, cfg.restore_gain)  # eq. 17, e_r in joint space
         z_r = null_space_term(xdot_r, np.eye(n), N, Je_pinv, xdot_e)  # eq. 20, J_r = I
-        alpha = cfg.blend if np.any(xdot_o) else 0.0
+        alpha = blend_weight(xdot_o, cfg.blend)
         theta_dot = control_law(Je_pinv, N, self._xdot_d_base, e_x, cfg.task_gain, z_o, z_r, alpha)  # eq. 18
         command = ArmCommand(
             joint_names=self.joint_names,

@@ -153,6 +153,16 @@ def task_velocity(xdot_d: np.ndarray, e_x: np.ndarray, K_e) -> np.ndarray:
     return xdot_d + (K @ e_x if K.ndim else float(K) * e_x)
 
 
+def blend_weight(xdot_o: np.ndarray, blend: float) -> float:
+    """α of eq. 18: `blend` while the avoidance is active (ẋ_o ≠ 0, an obstacle seen inside d_o),
+    0 otherwise, so the restoring term z_r of eq. 20, built to realise ẋ_r exactly, acts in full
+    once the obstacle has gone instead of scaled down by (1 − blend)."""
+    xdot_o = _vector3("xdot_o", xdot_o)
+    if not 0.0 <= blend <= 1.0:
+        raise ValueError(f"blend must be in [0, 1], got {blend}")
+    return float(blend) if np.any(xdot_o) else 0.0
+
+
 def control_law(Je_pinv: np.ndarray, N: np.ndarray, xdot_d: np.ndarray, e_x: np.ndarray, K_e,
                 z_o: np.ndarray, z_r: np.ndarray, alpha: float) -> np.ndarray:
     """θ̇_d = J_e†(ẋ_d + K_e e_x) + N[α z_o + (1 − α) z_r] (eq. 18), N = I − J_e†J_e.
