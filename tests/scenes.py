@@ -11,6 +11,9 @@ from baxter_guard.camera import look_at
 T_CAMERA_BASE = look_at(eye_base=[2.0, 0, 0.6], target_base=[0.2, 0, 0.6])
 CAPSULE_RADIUS = 0.04
 OBSTACLE_RADIUS = 0.05
+# Remark 5's rule for d_TH (eq. 9) on this robot: just above its capsules' radius, every robot
+# superpixel's nearest point to the skeleton (Baxter's thick links need the default 0.10 m).
+TEST_ROBOT_THRESHOLD_M = 0.05
 HELD_OBJECT_Y_M = 0.7 + CAPSULE_RADIUS + 0.03  # the 6 cm cube touches the left tool's capsule
 
 

@@ -26,6 +26,8 @@ from baxter_guard.result import LABEL_OBSTACLE, LABEL_ROBOT
 
 from scenes import CAPSULE_RADIUS, T_CAMERA_BASE, joints, to_camera
 
+# Baxter's d_TH (0.10 m: its thickest links) on the test robot's 4 cm capsules: as on Baxter's thin
+# links, a hand within d_TH of the skeleton is near the link's surface.
 CONFIG = GuardConfig()
 D_OBS = CONFIG.obstacles.obstacle_radius_m
 LEARNING_FRAMES = 20  # the robot alone first: the sphere model learns (guard: learned after 10 updates)

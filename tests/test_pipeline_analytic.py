@@ -12,7 +12,7 @@ from baxter_guard.config import GuardConfig, config_from_dict
 from baxter_guard.guard import Guard
 from baxter_guard.result import LABEL_OBJECT, LABEL_OBSTACLE, LABEL_ROBOT
 
-from scenes import CAPSULE_RADIUS, T_CAMERA_BASE, joints, rendered
+from scenes import CAPSULE_RADIUS, T_CAMERA_BASE, TEST_ROBOT_THRESHOLD_M, joints, rendered
 
 
 def run(robot, config: GuardConfig, depth: np.ndarray, frames: int):
@@ -85,7 +85,7 @@ def test_sphere_radii_converge_to_the_cylinder_radius(fine_robot, fine_config):
 
 def test_object_near_the_end_effector_is_not_an_obstacle(test_robot):
     """Eq. 11: the paper's object to operate is any superpixel whose mean is within d_pd of an end-effector."""
-    config = config_from_dict({"method": {"name": "proposed"}})
+    config = config_from_dict({"method": {"name": "proposed"}, "self_identification": {"robot_threshold_m": TEST_ROBOT_THRESHOLD_M}})
     _, _, image = rendered(test_robot, config.camera, with_obstacle=False, object_centre_y_m=0.82)  # 9 cm beyond the tool
     result = run(test_robot, config, image.depth, 5)
     object_px = image.kind == KIND_OBJECT

@@ -60,7 +60,7 @@ TEST(SurfaceRules, RobotPointsBeyondTheEnvelopeAndTheNoiseMarginAreReleased) {
   RoiPoints p;
   addPoint(p, 0, 0, 2, 0, 0.05f + margin - 0.001f, 0.10f);  // within the margin: robot
   addPoint(p, 0, 0, 2, 0, 0.05f + margin + 0.001f, 0.10f);  // beyond it: released
-  addPoint(p, 0, 0, 2, 0, 0.05f + margin + 0.001f, 0.07f);  // beyond it but within d_TH: robot
+  addPoint(p, 0, 0, 2, 0, 0.05f + margin + 0.001f, 0.07f);  // beyond it, however near the skeleton: released
   addPoint(p, 0, 0, 2, 0, 0.049f, 0.10f);                   // other superpixel, inside the envelope: robot
   addPoint(p, 0, 0, 2, 0, 0.051f, 0.10f);                   // other superpixel, outside: unchanged
   const std::vector<std::int32_t> cluster = {0, 0, 0, 1, 1};
@@ -73,16 +73,16 @@ TEST(SurfaceRules, RobotPointsBeyondTheEnvelopeAndTheNoiseMarginAreReleased) {
   const std::vector<double> radii = {0.045}, envelopes = {0.05};
   const std::vector<std::int32_t> updates = {10};
   const SphereView view{&centres, &radii, &envelopes, &updates, 10};
-  refineRobot(p, cluster, superpixels, view, 0.08, noise, true, labels);
-  EXPECT_EQ(labels.robot, (std::vector<std::uint8_t>{1, 0, 1, 1, 0}));
+  refineRobot(p, cluster, superpixels, view, noise, true, labels);
+  EXPECT_EQ(labels.robot, (std::vector<std::uint8_t>{1, 0, 0, 1, 0}));
   EXPECT_EQ(labels.label[1], kOther);
-  EXPECT_EQ(labels.model, (std::vector<std::uint8_t>{1, 0, 1, 0, 0}));  // absorbed points do not grow the model
+  EXPECT_EQ(labels.model, (std::vector<std::uint8_t>{1, 0, 0, 0, 0}));  // absorbed points do not grow the model
   // Not yet learned (9 < 10 updates): the paper's labels stand.
   const std::vector<std::int32_t> young = {9};
   const SphereView unlearned{&centres, &radii, &envelopes, &young, 10};
   labels.robot = {1, 1, 1, 0, 0};
   labels.label = {kRobot, kRobot, kRobot, kOther, kOther};
-  refineRobot(p, cluster, superpixels, unlearned, 0.08, noise, true, labels);
+  refineRobot(p, cluster, superpixels, unlearned, noise, true, labels);
   EXPECT_EQ(labels.robot, (std::vector<std::uint8_t>{1, 1, 1, 0, 0}));
 }
 

@@ -29,7 +29,7 @@ struct PipelineConfig {
   int superpixels = 30;              // k_s (eq. 8)
   int kmeans_max_iterations = 10;
   double kmeans_tolerance_m = 1e-4;
-  double robot_threshold_m = 0.08;   // d_TH (eq. 9), by Remark 5's rule on Baxter
+  double robot_threshold_m = 0.10;   // d_TH (eq. 9), by Remark 5's rule on Baxter seen from the front and the side
   double sphere_filter = 0.9;        // k_fr (eq. 10)
   int sphere_min_points = 20;        // T_k
   double sphere_initial_radius_m = 0.0;

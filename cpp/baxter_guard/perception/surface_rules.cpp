@@ -15,11 +15,10 @@ float DepthNoise::margin(float z_m) const {
 
 void refineRobot(const RoiPoints& points, const std::vector<std::int32_t>& cluster,
                  const std::vector<std::int8_t>& superpixel_labels, const SphereView& spheres,
-                 double robot_threshold_m, const DepthNoise& noise, bool refine, PointLabels& out) {
+                 const DepthNoise& noise, bool refine, PointLabels& out) {
   const std::size_t n = points.size();
   out.model.assign(out.robot.begin(), out.robot.end());
   if (!refine || spheres.updates->empty()) return;
-  const auto d_th = static_cast<float>(robot_threshold_m);
   for (std::size_t i = 0; i < n; ++i) {
     const std::int32_t k = points.nearest_point[i];
     if (!spheres.learned(k)) continue;
@@ -27,7 +26,7 @@ void refineRobot(const RoiPoints& points, const std::vector<std::int32_t>& clust
     const float outside = points.nearest_point_distance[i] - envelope;
     if (superpixel_labels[cluster[i]] == kRobot) {
       // A robot superpixel's point beyond its envelope by more than the sensor's noise is not robot.
-      if (outside > noise.margin(points.z[i]) && points.distance[i] >= d_th) {
+      if (outside > noise.margin(points.z[i])) {
         out.robot[i] = out.model[i] = 0;
         out.label[i] = kOther;
         out.arms[i] = 0;

@@ -34,15 +34,14 @@ struct SphereView {
 };
 
 /// Robot points, before the sphere update (uses the previous frame's model). In a robot superpixel
-/// (eq. 9) a point stays robot unless its sphere is learned, it lies more than the noise margin
-/// outside that sphere's envelope (|p - x_k*| > R*_k + margin) and it is not within d_TH of the
-/// skeleton; released points become label kOther. Outside robot superpixels, a point inside a
+/// (eq. 9) a point stays robot unless its sphere is learned and it lies more than the noise margin
+/// outside that sphere's envelope (|p - x_k*| > R*_k + margin); released points become label kOther. Outside robot superpixels, a point inside a
 /// learned envelope (|p - x_k*| <= R*_k) is robot. `out.model` marks the points that update the
 /// sphere model: the robot points of robot superpixels only, so an envelope never grows from what
 /// it absorbed. With `refine` false the paper's labels stand and `out.model` = `out.robot`.
 void refineRobot(const RoiPoints& points, const std::vector<std::int32_t>& cluster,
                  const std::vector<std::int8_t>& superpixel_labels, const SphereView& spheres,
-                 double robot_threshold_m, const DepthNoise& noise, bool refine, PointLabels& out);
+                 const DepthNoise& noise, bool refine, PointLabels& out);
 
 /// Eq. 11 held to contact: an object superpixel whose nearest point is `contact_m` or farther from
 /// both end-effectors is not the object (its label becomes kOther, its points candidates).
