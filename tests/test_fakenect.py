@@ -210,9 +210,12 @@ def test_daemon_under_fakenect_matches_replay(ros_env, recording, test_robot, tm
 
     lines = [json.loads(line) for line in (tmp_path / "out" / "results.jsonl").read_text().splitlines()]
     assert len(lines) >= len(GAPS_M), f"only {len(lines)} frames processed"
-    # the same frame sequence (the superpixels carry over from frame to frame), without the conversion
+    # the frames the daemon processed, in order (the superpixels and the sphere model carry over from
+    # frame to frame), without the conversion
     config = config_from_dict({"robot": {key: str(value) for key, value in ROBOT.items()}})
-    expected = [r for _, r in iter_results(lead_in, recording_guard(lead_in, config))][-len(lines):]
+    guard = recording_guard(lead_in, config)
+    processed = list(lead_in)[-len(lines):]
+    expected = [guard.step(f.depth, lead_in.meta.joints_for(guard.joint_names, f.joints), f.t) for f in processed]
     for i, (line, result) in enumerate(zip(lines, expected)):
         got, want = line["arms"]["left"]["distance_raw"], result.arms["left"].distance_raw
         assert (got is None) == (want is None), (i, got, want)

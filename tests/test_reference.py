@@ -272,6 +272,8 @@ def render(*centres_base: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
 @pytest.fixture
 def pipeline(test_robot):
     def make(**sections) -> ReferencePipeline:
+        sections.setdefault("method", {"name": "proposed"})  # the reference implements the paper's method
+        sections.setdefault("self_identification", {"robot_threshold_m": 0.08})  # the hand-made scene's d_TH
         config = GuardConfig(camera=CAMERA, **sections)
         return ReferencePipeline(config, test_robot, T_CAMERA_BASE)
 
