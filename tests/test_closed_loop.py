@@ -22,12 +22,6 @@ SHORT = Scenario("short_approach_and_leave", "a hand comes to 10 cm of the left 
 TWO_HANDS = SCENARIOS["two_hands"]
 THROWN = SCENARIOS["thrown_object"]
 
-# The part that depends on how fast the arm can open a gap to a fast obstacle.
-FAST_APPROACH = ("a hand rushing at ~0.6 m/s comes within d_c: with guard and the 0.5 s lead the min true distance "
-                 "is 0.075 / 0.074 m in two_hands (0.052 / 0.049 m without the lead); the blended avoidance moves "
-                 "the collision point at alpha * v_max = 0.15 m/s")
-
-
 @pytest.fixture(scope="module")
 def world(baxter):
     return World.create(baxter)
@@ -164,8 +158,9 @@ def test_two_hands_both_arms_move_away_and_keep_their_tasks(two_hands):
     assert summary["max_end_effector_error_m"] < 0.005
 
 
-@pytest.mark.xfail(reason=FAST_APPROACH, raises=AssertionError, strict=False)
 def test_two_hands_both_arms_keep_the_critical_distance(two_hands):
+    """A hand rushing at each forearm (~0.6 m/s): with the 0.5 s lead and alpha = 0.75 while
+    avoiding, each collision point moves away at up to 0.75 * v_max and both arms stay beyond d_c."""
     _, summary, config = two_hands
     for arm in ARMS:
         assert summary["arms"][arm]["min_true_distance_m"] >= config.avoidance.critical_distance_m, arm
