@@ -118,6 +118,8 @@ def test_an_obstacle_above_a_link_the_camera_never_saw_is_measured_at_its_surfac
     guard = run(test_robot, "guard", depths)
     np.testing.assert_allclose(guard.sphere_radii[hidden], CAPSULE_RADIUS, atol=0.01)  # the segment's radius
     assert detection_correct(guard.arms["left"].distance, truth, D_OBS)
+    without_prior = run(test_robot, "guard-no-occlusion-prior", depths)  # the ablation row
+    assert not detection_correct(without_prior.arms["left"].distance, truth, D_OBS)
 
 
 def rotated(T: np.ndarray, angle_deg: float, axis, offset_m) -> np.ndarray:
@@ -151,3 +153,17 @@ def test_a_calibration_error_still_finds_the_obstacle(test_robot, axis, gap_m):
     assert reported["guard"] is not None and abs(reported["guard"] - truth) <= 0.025
     if axis == (1, 0, 0):
         assert reported["paper"] is None or abs(reported["paper"] - truth) > 0.02
+
+
+def test_a_hand_near_the_gripper_is_an_obstacle_not_the_object(test_robot):
+    """Eq. 11 takes any superpixel whose mean is within d_pd = 0.3 m of an end-effector for the object
+    to operate: a hand 8 cm beyond the left tool's tip is never reported. The guard method keeps as
+    the object only what touches the gripper."""
+    hand = Sphere(to_camera([0.0, 0.7 + CAPSULE_RADIUS + 0.08 + 0.05, 0.8]), 0.05)
+    scene, image, depths = frames(test_robot, [hand])
+    truth = true_left(scene, image)
+    assert truth == pytest.approx(0.08, abs=0.005)
+    assert run(test_robot, "paper", depths).arms["left"].distance is None
+    assert run(test_robot, "guard-eq11-object", depths).arms["left"].distance is None  # the ablation row
+    guard = run(test_robot, "guard", depths).arms["left"]
+    assert detection_correct(guard.distance, truth, D_OBS)
