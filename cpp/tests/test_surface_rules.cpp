@@ -105,7 +105,8 @@ TEST(SurfaceRules, ObstaclesAreSuperpixelsWithEnoughPointsNearTheSphereSurface) 
   const SphereView view{&centres, &radii, &envelopes, &updates, 1};
   ArmLinks links;
   links.spheres[0] = {0};
-  surfaceObstacles(p, cluster, view, links, 0.3, 5, superpixels, arms, labels);
+  SurfaceBuffers buffers;
+  surfaceObstacles(p, cluster, view, links, 0.3, 5, superpixels, arms, buffers, labels);
   EXPECT_EQ(superpixels, (std::vector<std::int8_t>{kObstacle, kOther}));
   EXPECT_EQ(arms, (std::vector<std::uint8_t>{1, 0}));
   for (int i = 0; i < 5; ++i) EXPECT_EQ(labels.label[i], kObstacle);

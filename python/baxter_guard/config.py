@@ -161,7 +161,7 @@ class AvoidanceConfig(_Section):
 
 
 class WatchdogConfig(_Section):
-    """When the daemon's output is stale (issue 6): it then commands zero velocity and says so."""
+    """When the daemon's output is stale: it then commands zero velocity and says so."""
 
     max_joint_state_age_s: float = Field(0.1, gt=0, description="the newest joint state may be this old")
     max_frames_behind: int = Field(

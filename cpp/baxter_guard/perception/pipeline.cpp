@@ -86,13 +86,13 @@ void Pipeline::process(const std::uint16_t* depth, const Eigen::VectorXd& q, dou
                   point_labels_);
       if (config_.contact_object)
         requireObjectContact(roi_, cluster_, skeleton_.end_effectors_camera, config_.object_contact_m,
-                             out.superpixel_labels, point_labels_);
+                             out.superpixel_labels, surface_buffers_, point_labels_);
     }
     spheres_.update(roi_, point_labels_.model, sphere_count);
     if (guard && config_.occlusion_prior) spheres_.applyOcclusionPrior(skeleton_.point_segment);
     if (guard && config_.surface_obstacles)
       surfaceObstacles(roi_, cluster_, view, links_, config_.obstacle_radius_m, config_.obstacle_min_points,
-                       out.superpixel_labels, out.superpixel_obstacle_arms, point_labels_);
+                       out.superpixel_labels, out.superpixel_obstacle_arms, surface_buffers_, point_labels_);
     out.timings_ms.emplace_back("self_identification", elapsedMs(lap));
     out.superpixel_means = means;
     out.superpixel_sizes = sizes;

@@ -55,6 +55,7 @@ class Pipeline {
   SphereModel spheres_;
   std::array<CollisionFilter, 2> filters_;
   DepthNoise noise_;
+  SurfaceBuffers surface_buffers_;
 
   // Per-frame buffers, reused.
   std::vector<Eigen::Isometry3d> T_base_frame_;

@@ -42,9 +42,10 @@ void refineRobot(const RoiPoints& points, const std::vector<std::int32_t>& clust
 
 void requireObjectContact(const RoiPoints& points, const std::vector<std::int32_t>& cluster,
                           const Eigen::Matrix<double, 3, 2>& end_effectors, double contact_m,
-                          std::vector<std::int8_t>& superpixel_labels, PointLabels& out) {
+                          std::vector<std::int8_t>& superpixel_labels, SurfaceBuffers& buffers, PointLabels& out) {
   const std::size_t k = superpixel_labels.size();
-  std::vector<float> nearest2(k, std::numeric_limits<float>::infinity());
+  std::vector<float>& nearest2 = buffers.nearest2;
+  nearest2.assign(k, std::numeric_limits<float>::infinity());
   const Eigen::Matrix<float, 3, 2> ee = end_effectors.cast<float>();
   for (std::size_t i = 0; i < points.size(); ++i) {
     if (superpixel_labels[cluster[i]] != kObject) continue;
@@ -63,12 +64,13 @@ void requireObjectContact(const RoiPoints& points, const std::vector<std::int32_
 void surfaceObstacles(const RoiPoints& points, const std::vector<std::int32_t>& cluster, const SphereView& spheres,
                       const ArmLinks& links, double obstacle_radius_m, int min_points,
                       std::vector<std::int8_t>& superpixel_labels, std::vector<std::uint8_t>& superpixel_arms,
-                      PointLabels& out) {
+                      SurfaceBuffers& buffers, PointLabels& out) {
   const std::size_t n = points.size(), k = superpixel_labels.size();
-  std::array<std::vector<std::int32_t>, 2> near;
+  std::array<std::vector<std::int32_t>, 2>& near = buffers.near;
   for (auto& counts : near) counts.assign(k, 0);
   std::fill(superpixel_arms.begin(), superpixel_arms.end(), 0);
-  const Eigen::Matrix3Xf centres = spheres.centres->cast<float>();
+  Eigen::Matrix3Xf& centres = buffers.centres;
+  centres = spheres.centres->cast<float>();
   const auto d_obs = static_cast<float>(obstacle_radius_m);
   for (std::size_t i = 0; i < n; ++i) {
     out.arms[i] = 0;

@@ -9,6 +9,7 @@
 
 #include <Eigen/Core>
 
+#include <array>
 #include <cstdint>
 #include <vector>
 
@@ -33,6 +34,13 @@ struct SphereView {
   bool learned(std::int32_t k) const { return (*updates)[k] >= learned_updates && (*updates)[k] > 0; }
 };
 
+/// Per-frame scratch of requireObjectContact and surfaceObstacles, reused across frames.
+struct SurfaceBuffers {
+  std::vector<float> nearest2;                     // per superpixel: squared distance to an end-effector
+  std::array<std::vector<std::int32_t>, 2> near;   // per arm and superpixel: points within d_obs
+  Eigen::Matrix3Xf centres;                        // x_k in single precision
+};
+
 /// Robot points, before the sphere update (uses the previous frame's model). In a robot superpixel
 /// (eq. 9) a point stays robot unless its sphere is learned and it lies more than the noise margin
 /// outside that sphere's envelope (|p - x_k*| > R*_k + margin); released points become label kOther. Outside robot superpixels, a point inside a
@@ -47,7 +55,7 @@ void refineRobot(const RoiPoints& points, const std::vector<std::int32_t>& clust
 /// both end-effectors is not the object (its label becomes kOther, its points candidates).
 void requireObjectContact(const RoiPoints& points, const std::vector<std::int32_t>& cluster,
                           const Eigen::Matrix<double, 3, 2>& end_effectors, double contact_m,
-                          std::vector<std::int8_t>& superpixel_labels, PointLabels& out);
+                          std::vector<std::int8_t>& superpixel_labels, SurfaceBuffers& buffers, PointLabels& out);
 
 /// Obstacles measured on the sphere surface: a non-robot point of a non-object superpixel is near
 /// arm a when delta_a(p) = min_k (|p - x_k| - r*_k) < d_obs over a's movable-link spheres; a
@@ -56,6 +64,6 @@ void requireObjectContact(const RoiPoints& points, const std::vector<std::int32_
 void surfaceObstacles(const RoiPoints& points, const std::vector<std::int32_t>& cluster, const SphereView& spheres,
                       const ArmLinks& links, double obstacle_radius_m, int min_points,
                       std::vector<std::int8_t>& superpixel_labels, std::vector<std::uint8_t>& superpixel_arms,
-                      PointLabels& out);
+                      SurfaceBuffers& buffers, PointLabels& out);
 
 }  // namespace baxter_guard
