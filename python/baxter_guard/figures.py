@@ -100,18 +100,21 @@ def distance_figure(path: Path, t: np.ndarray, truth: dict[str, list], reported:
 
 
 def summary_figure(path: Path, methods: dict[str, dict]) -> Path:
-    """Bars of detection accuracy and robot IoU per method (the Table 1 analogue at a glance)."""
+    """Horizontal bars of detection accuracy and robot IoU per method, one row per method in table
+    order (the Table 1 analogue at a glance; ablation rows of the guard method in grey)."""
     plt = pyplot()
     names = list(methods)
-    fig, axes = plt.subplots(1, 2, figsize=(9, 3.2))
+    fig, axes = plt.subplots(1, 2, figsize=(10, 0.9 + 0.32 * len(names)), sharey=True)
+    palette = ["tab:green", "tab:olive", "tab:orange", "tab:red", "tab:purple", "tab:brown"]
+    colours = ["0.6" if n.startswith("guard-") else palette[i % len(palette)] for i, n in enumerate(names)]
+    rows = list(range(len(names)))[::-1]  # the first method on top
     for ax, key, label in ((axes[0], "detection_accuracy", "detection accuracy"), (axes[1], "robot_iou", "robot IoU in the ROI")):
         values = [methods[n][key] or 0.0 for n in names]
-        palette = ["tab:green", "tab:olive", "tab:orange", "tab:red", "tab:purple", "tab:brown"]
-        bars = ax.bar([n.replace("_", "\n") for n in names], values, color=[palette[i % len(palette)] for i in range(len(names))])
-        ax.bar_label(bars, labels=[f"{v:.1%}" for v in values], fontsize=9)
-        ax.set_ylim(0, 1.1)
+        bars = ax.barh(rows, values, color=colours)
+        ax.bar_label(bars, labels=[f"{v:.1%}" for v in values], fontsize=8, padding=2)
+        ax.set_xlim(0, 1.15)
         ax.set_title(label, fontsize=10)
-        ax.tick_params(axis="x", labelsize=8)
+    axes[0].set_yticks(rows, names, fontsize=8)
     try:
         return save_figure(fig, path)
     finally:
