@@ -1,6 +1,7 @@
 """The per-frame pipeline of docs/pipeline.md in plain numpy: a test oracle for the C++ core and a
 benchmark baseline. Written for clarity, not speed; every stage is one small function named after
-it, and equation numbers are the paper's (../shared/reference/paper.txt).
+it, and equation numbers are the paper's (Wang et al., collision prediction of a dual-arm robot
+based on a 3D point cloud).
 
 Numerical conventions, which the C++ core follows so that both give the same results:
 - everything is float64; a dot product is `u_x v_x + u_y v_y + u_z v_z` in that order, a norm its

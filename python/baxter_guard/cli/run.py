@@ -1,4 +1,4 @@
-"""`baxter-guard run`: the daemon on the robot PC (issue 6): depth from OpenNI2, libfreenect or a ROS topic,
+"""`baxter-guard run`: the daemon on the robot PC: depth from OpenNI2, libfreenect or a ROS topic,
 Baxter's joint states over ROS 1, results (and with --command joint velocities) out over ROS 1."""
 
 from __future__ import annotations

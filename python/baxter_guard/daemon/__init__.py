@@ -1,4 +1,4 @@
-"""The robot-PC daemon (issue 6): the per-frame loop, its frame sources and the safety watchdog."""
+"""The robot-PC daemon: the per-frame loop, its frame sources and the safety watchdog."""
 
 from .watchdog import Watchdog, WatchdogState
 

@@ -1,4 +1,4 @@
-"""The daemon loop (issue 6, part 3): per frame guard → publish → (with --command) avoidance
+"""The daemon loop: per frame guard → publish → (with --command) avoidance
 velocities; the watchdog checked every step and on its own timer thread; a metrics line a
 second; results.jsonl appended per frame; a clean stop on SIGINT/SIGTERM."""
 

@@ -1,4 +1,4 @@
-"""The safety watchdog of the daemon (issue 6, part 4): pure, clock-injected, no I/O. It is told
+"""The safety watchdog of the daemon: pure, clock-injected, no I/O. It is told
 the ages of its inputs and says whether the guard's output is stale and why; it resumes by
 itself once every input is back."""
 

@@ -1,4 +1,4 @@
-"""The ROS 1 bridge to Baxter (issue 6): joint states and an optional depth topic in; the guard's
+"""The ROS 1 bridge to Baxter: joint states and an optional depth topic in; the guard's
 results, a stale flag and (when enabled) velocity-mode joint commands out."""
 
 from __future__ import annotations

@@ -1,4 +1,4 @@
-"""Scene objects that are not in the URDF (issue 4, part 3): a human hand and forearm, a table, a
+"""Scene objects that are not in the URDF: a human hand and forearm, a table, a
 wall, boxes and a can to operate, a pole, a ball, a carried box, and a sleeve over part of an arm
 (the paper's clothing experiment, §5.1).
 

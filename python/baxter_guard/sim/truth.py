@@ -1,4 +1,4 @@
-"""Ground truth of a simulated frame (issue 4, part 4): per-pixel labels, and per arm the true
+"""Ground truth of a simulated frame: per-pixel labels, and per arm the true
 distance from the visible obstacle points to the true robot surface (the arm's meshes and
 anything worn on it), with the two points, in the robot base frame.
 
