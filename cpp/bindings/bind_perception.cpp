@@ -68,6 +68,7 @@ void bindPerception(py::module_& m) {
       .def_readwrite("contact_object", &PipelineConfig::contact_object)
       .def_readwrite("envelope_quantile", &PipelineConfig::envelope_quantile)
       .def_readwrite("seed_spheres", &PipelineConfig::seed_spheres)
+      .def_readwrite("kmeans_seed_iterations", &PipelineConfig::kmeans_seed_iterations)
       .def_readwrite("carve_free_space", &PipelineConfig::carve_free_space)
       .def_readwrite("jump_reset_m", &PipelineConfig::jump_reset_m)
       .def_readwrite("sphere_learned_updates", &PipelineConfig::sphere_learned_updates)

@@ -60,3 +60,24 @@ TEST(KMeans, EmptyClustersAreReseededAndFewPointsAreHandled) {
   kmeans.cluster(none, labels);
   EXPECT_TRUE(labels.empty());
 }
+
+TEST(KMeans, TheSeedingFrameRunsUpToItsOwnCapAndLaterFramesToTheirs) {
+  // Many overlapping blobs: farthest-point seeds need many iterations to converge.
+  std::vector<Eigen::Vector3f> centres;
+  for (int i = 0; i < 12; ++i) centres.emplace_back(0.05f * static_cast<float>(i), 0.03f * static_cast<float>(i % 3), 2.0f);
+  const RoiPoints points = blobs(centres, 200, 0.03f, 4);
+  std::vector<std::int32_t> labels;
+  ContinuousKMeans capped(12, 2, 1e-7);
+  capped.cluster(points, labels);
+  EXPECT_EQ(capped.lastIterations(), 2);
+  ContinuousKMeans converged(12, 2, 1e-7, /*seed_iterations=*/500);
+  converged.cluster(points, labels);
+  EXPECT_GT(converged.lastIterations(), 2);
+  EXPECT_LT(converged.lastIterations(), 500);  // stopped by the tolerance, not the cap
+  const RoiPoints shifted = blobs(centres, 200, 0.03f, 5);
+  converged.cluster(shifted, labels);
+  EXPECT_LE(converged.lastIterations(), 2);  // inherited means: the per-frame cap again
+  converged.reset();
+  converged.cluster(points, labels);
+  EXPECT_GT(converged.lastIterations(), 2);  // a reset seeds again, with the seeding cap
+}

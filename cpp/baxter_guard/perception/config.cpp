@@ -17,6 +17,7 @@ void validate(const PipelineConfig& c) {
   require(c.roi_radius_m > 0, "roi_radius_m", c.roi_radius_m, "> 0");
   require(c.superpixels >= 1, "superpixels", c.superpixels, ">= 1");
   require(c.kmeans_max_iterations >= 1, "kmeans_max_iterations", c.kmeans_max_iterations, ">= 1");
+  require(c.kmeans_seed_iterations >= 1, "kmeans_seed_iterations", c.kmeans_seed_iterations, ">= 1");
   require(c.kmeans_tolerance_m >= 0, "kmeans_tolerance_m", c.kmeans_tolerance_m, ">= 0");
   require(c.robot_threshold_m > 0, "robot_threshold_m", c.robot_threshold_m, "> 0");
   require(c.sphere_filter >= 0 && c.sphere_filter < 1, "sphere_filter", c.sphere_filter, "in [0, 1)");

@@ -28,6 +28,7 @@ struct PipelineConfig {
   double roi_radius_m = 0.4;         // r_ROI (eq. 7)
   int superpixels = 30;              // k_s (eq. 8)
   int kmeans_max_iterations = 10;
+  int kmeans_seed_iterations = 100;  // guard method: the first frame's k-means runs to convergence, at most this
   double kmeans_tolerance_m = 1e-4;
   double robot_threshold_m = 0.10;   // d_TH (eq. 9), by Remark 5's rule on Baxter seen from the front and the side
   double sphere_filter = 0.9;        // k_fr (eq. 10)

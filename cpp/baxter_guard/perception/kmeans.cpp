@@ -6,8 +6,11 @@
 
 namespace baxter_guard {
 
-ContinuousKMeans::ContinuousKMeans(int clusters, int max_iterations, double tolerance_m)
-    : k_(clusters), max_iterations_(max_iterations), tolerance_m_(tolerance_m) {
+ContinuousKMeans::ContinuousKMeans(int clusters, int max_iterations, double tolerance_m, int seed_iterations)
+    : k_(clusters),
+      max_iterations_(max_iterations),
+      seed_iterations_(seed_iterations > 0 ? seed_iterations : max_iterations),
+      tolerance_m_(tolerance_m) {
   if (clusters < 1) throw std::invalid_argument("k-means needs at least one cluster, got " + std::to_string(clusters));
   if (max_iterations < 1) throw std::invalid_argument("k-means needs at least one iteration");
   means_.assign(3 * static_cast<std::size_t>(k_), 0.0f);
@@ -111,8 +114,10 @@ void ContinuousKMeans::cluster(const RoiPoints& points, std::vector<std::int32_t
     std::fill(sizes_.begin(), sizes_.end(), 0);
     return;
   }
-  if (!seeded_) seed(points);  // Remark 4: seeded once, inherited afterwards
-  for (int it = 0; it < max_iterations_; ++it) {
+  const bool seeding = !seeded_;
+  if (seeding) seed(points);  // Remark 4: seeded once, inherited afterwards
+  const int iterations = seeding ? seed_iterations_ : max_iterations_;
+  for (int it = 0; it < iterations; ++it) {
     ++last_iterations_;
     assign(points, labels);                      // eq. 8: nearest mean
     reseedEmpty(points, labels);

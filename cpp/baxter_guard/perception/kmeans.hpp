@@ -11,7 +11,9 @@ namespace baxter_guard {
 /// Over-segments the ROI into k superpixels; keeps its means across frames (see docs/pipeline.md §4).
 class ContinuousKMeans {
  public:
-  ContinuousKMeans(int clusters, int max_iterations, double tolerance_m);
+  /// `seed_iterations`: the cap on the frame that seeds the means (no earlier frame to inherit
+  /// from, so its superpixels need to converge; 0 = max_iterations).
+  ContinuousKMeans(int clusters, int max_iterations, double tolerance_m, int seed_iterations = 0);
 
   /// Clusters `points`; `labels` gets one cluster index per point. No points: nothing changes.
   void cluster(const RoiPoints& points, std::vector<std::int32_t>& labels);
@@ -33,7 +35,7 @@ class ContinuousKMeans {
   void reseedEmpty(const RoiPoints& points, std::vector<std::int32_t>& labels);
   double updateMeans(const RoiPoints& points, const std::vector<std::int32_t>& labels);
 
-  int k_, max_iterations_;
+  int k_, max_iterations_, seed_iterations_;
   double tolerance_m_;
   bool seeded_ = false;
   int last_iterations_ = 0;
