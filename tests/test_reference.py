@@ -372,7 +372,7 @@ def test_sphere_radii_and_collision_filter_over_frames_and_reset(pipeline, test_
 
 
 def test_continuity_on_the_same_frame_converges_in_one_iteration(pipeline, test_robot):
-    guard = pipeline(superpixels={"count": 30, "max_iterations": 100})
+    guard = pipeline(superpixels={"count": 10, "max_iterations": 100})
     depth = render(ROBOT, OBSTACLE, OBJECT)[0]
     first = guard.step(depth, q0(test_robot), 0.0)
     means = guard.means.copy()

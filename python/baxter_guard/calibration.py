@@ -14,15 +14,17 @@ Two estimators:
 from __future__ import annotations
 
 import csv
+import io
 import json
 import math
 import os
 from collections.abc import Mapping
 from dataclasses import dataclass
-from pathlib import Path
 from typing import Any, Literal, get_args
 
 import numpy as np
+
+from .textfile import read_text
 
 Method = Literal["rigid", "exact4"]
 METHODS: tuple[str, ...] = get_args(Method)
@@ -33,6 +35,11 @@ MIN_PAIRS = 4
 # DEGENERATE_ABS_TOL_M); coincident when the first one is below DEGENERATE_ABS_TOL_M.
 DEGENERATE_REL_TOL = 1e-6
 DEGENERATE_ABS_TOL_M = 1e-9
+
+# A coordinate beyond ±this is refused: no point the camera and the robot both reach is that far from
+# either origin, and a number that large (millimetres for metres, a typo) would place the camera as far.
+MAX_COORDINATE_M = 100.0
+AXES = ("x", "y", "z")
 
 # A loaded T_camera_base must have |R^T R - I| <= this (elementwise) and |det R - 1| <= this.
 ORTHONORMAL_TOL = 1e-6
@@ -102,7 +109,7 @@ class Calibration:
 
 def load_calibration(path: str | os.PathLike[str]) -> Calibration:
     """Read and validate a calibration JSON file written by `Calibration.to_json`."""
-    text = Path(path).read_text(encoding="utf-8")
+    text = read_text(path, str(path), CalibrationError)
     try:
         data = json.loads(text)
     except json.JSONDecodeError as e:
@@ -151,16 +158,16 @@ def calibrate(points_base: np.ndarray, points_camera: np.ndarray, method: Method
 def read_pairs_csv(path: str | os.PathLike[str]) -> tuple[np.ndarray, np.ndarray]:
     """Read point pairs (metres) from a CSV whose header has exactly the columns in `CSV_COLUMNS`.
 
-    Column order is free; whitespace around fields and blank lines are ignored.
+    Column order is free; whitespace around fields and blank lines are ignored; the file is UTF-8
+    text (a byte-order mark is accepted); every value is finite and within ±MAX_COORDINATE_M.
     Returns `(points_base, points_camera)`, each (N, 3) float64.
     """
     rows: list[tuple[int, list[str]]] = []  # (line number, stripped fields), blank lines skipped
-    with open(path, newline="", encoding="utf-8-sig") as f:
-        reader = csv.reader(f)
-        for row in reader:
-            fields = [field.strip() for field in row]
-            if any(fields):
-                rows.append((reader.line_num, fields))
+    reader = csv.reader(io.StringIO(read_text(path, str(path), CalibrationError), newline=""))
+    for row in reader:
+        fields = [field.strip() for field in row]
+        if any(fields):
+            rows.append((reader.line_num, fields))
     if not rows:
         raise CalibrationError(f"{path}: empty file, expected a header line {','.join(CSV_COLUMNS)}")
 
@@ -194,6 +201,9 @@ def read_pairs_csv(path: str | os.PathLike[str]) -> tuple[np.ndarray, np.ndarray
                 ) from None
             if not math.isfinite(value):
                 raise CalibrationError(f"{path} line {line}, column {CSV_COLUMNS[j]}: not finite: {fields[k]!r}")
+            if abs(value) > MAX_COORDINATE_M:
+                raise CalibrationError(f"{path} line {line}, column {CSV_COLUMNS[j]}: {fields[k]} is beyond "
+                                       f"±{MAX_COORDINATE_M:g} m (coordinates are metres)")
             values[i, j] = value
     return values[:, :3].copy(), values[:, 3:].copy()
 
@@ -220,6 +230,11 @@ def _validated_pairs(points_base: Any, points_camera: Any, exact4: bool = False)
         bad = np.flatnonzero(~np.all(np.isfinite(array), axis=1))
         if bad.size:
             raise CalibrationError(f"{name} row {bad[0]} is not finite: {array[bad[0]].tolist()}")
+        far = np.argwhere(np.abs(array) > MAX_COORDINATE_M)
+        if far.size:
+            row, column = far[0]
+            raise CalibrationError(f"{name} row {row}, column {AXES[column]}: {array[row, column]:g} is beyond "
+                                   f"±{MAX_COORDINATE_M:g} m (coordinates are metres)")
     for name, array in sets.items():
         _check_geometry(name, array, exact4)
     return base, camera

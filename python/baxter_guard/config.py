@@ -10,33 +10,48 @@ from typing import Any, Literal
 import yaml
 from pydantic import BaseModel, ConfigDict, Field, ValidationError, model_validator
 
+from .textfile import read_text
+
+# The physical ranges of the values (docs/configuration.md lists every key's bounds). Every float
+# is finite; numbers are taken as written (strict: `true` is not 1, "0.4" is not 0.4).
+MAX_IMAGE_PX = 8192  # image width and height, and the principal point, pixels
+MAX_FOCAL_PX = 100_000.0  # focal lengths, pixels: a 4.7° field of view across 8192 pixels
+MAX_DEPTH_M = 10.0  # the depth range: the Kinect v1 reads to about 10 m
+MAX_RADIUS_M = 2.0  # radii and distances around the arms (Baxter's arm reaches 1.2 m)
+MAX_SUPERPIXELS = 1000
+MAX_KMEANS_ITERATIONS = 100
+MAX_KMEANS_WORK = 1000  # superpixels x max_iterations: a frame's k-means measures ROI points x this distances
+MAX_POINTS = 100_000  # point counts a rule asks for (a 640x480 frame has 307,200 pixels)
+MAX_GAIN_PER_S = 100.0  # control-law gains, 1/s
+MAX_AGE_S = 10.0  # watchdog ages, seconds
+
 
 class ConfigError(ValueError):
     """A configuration file or value that cannot be used; the message names the file and key."""
 
 
 class _Section(BaseModel):
-    model_config = ConfigDict(extra="forbid", validate_assignment=True)
+    model_config = ConfigDict(extra="forbid", validate_assignment=True, strict=True, allow_inf_nan=False)
 
 
 class RobotConfig(_Section):
     name: str = Field("baxter", description="robot whose URDF and skeleton are built in ('baxter') or a label")
-    urdf: Path | None = Field(None, description="URDF file; default: Baxter from the example-robot-data package")
-    skeleton: Path | None = Field(None, description="skeleton definition YAML; default: urdf/<name>_skeleton.yaml")
+    urdf: Path | None = Field(None, strict=False, description="URDF file; default: Baxter from the example-robot-data package")
+    skeleton: Path | None = Field(None, strict=False, description="skeleton definition YAML; default: urdf/<name>_skeleton.yaml")
 
 
 class CameraConfig(_Section):
     """Depth camera intrinsics (eq. 1); defaults are the Kinect v1's."""
 
-    width: int = Field(640, gt=0, le=8192)
-    height: int = Field(480, gt=0, le=8192)
-    fx: float = Field(525.0, gt=0)
-    fy: float = Field(525.0, gt=0)
-    cx: float = 319.5
-    cy: float = 239.5
-    depth_unit_m: float = Field(0.001, gt=0, description="metres per depth-image unit (OpenNI: millimetres)")
-    min_depth_m: float = Field(0.5, ge=0, description="readings nearer than this are treated as no reading")
-    max_depth_m: float = Field(4.0, gt=0, description="readings farther than this are treated as no reading")
+    width: int = Field(640, gt=0, le=MAX_IMAGE_PX)
+    height: int = Field(480, gt=0, le=MAX_IMAGE_PX)
+    fx: float = Field(525.0, gt=0, le=MAX_FOCAL_PX)
+    fy: float = Field(525.0, gt=0, le=MAX_FOCAL_PX)
+    cx: float = Field(319.5, ge=0, le=MAX_IMAGE_PX)
+    cy: float = Field(239.5, ge=0, le=MAX_IMAGE_PX)
+    depth_unit_m: float = Field(0.001, gt=0, le=1.0, description="metres per depth-image unit (OpenNI: millimetres)")
+    min_depth_m: float = Field(0.5, ge=0, le=MAX_DEPTH_M, description="readings nearer than this are treated as no reading")
+    max_depth_m: float = Field(4.0, gt=0, le=MAX_DEPTH_M, description="readings farther than this are treated as no reading")
     fps: int = Field(30, gt=0, le=240, description="frames a second the camera delivers (the OpenNI2 mode asked for)")
 
     @model_validator(mode="after")
@@ -47,19 +62,26 @@ class CameraConfig(_Section):
 
 
 class SkeletonConfig(_Section):
-    spacing_m: float = Field(0.05, gt=0, le=0.5, description="max distance between interpolation points x_k (eq. 5)")
+    spacing_m: float = Field(0.05, ge=0.005, le=0.5, description="max distance between interpolation points x_k (eq. 5)")
 
 
 class RoiConfig(_Section):
-    radius_m: float = Field(0.4, gt=0, le=3.0, description="r_ROI: points nearer the skeleton are in the ROI (eq. 7)")
+    radius_m: float = Field(0.4, gt=0, le=MAX_RADIUS_M, description="r_ROI: points nearer the skeleton are in the ROI (eq. 7)")
 
 
 class SuperpixelConfig(_Section):
     """Continuous k-means over the ROI (eq. 8, Remark 4)."""
 
-    count: int = Field(30, ge=1, le=1000, description="k_s, the number of superpixels")
-    max_iterations: int = Field(10, ge=1, le=1000, description="k-means iterations per frame at most")
-    tolerance_m: float = Field(1e-4, ge=0, description="stop when no mean moves more than this")
+    count: int = Field(30, ge=1, le=MAX_SUPERPIXELS, description="k_s, the number of superpixels")
+    max_iterations: int = Field(10, ge=1, le=MAX_KMEANS_ITERATIONS, description="k-means iterations per frame at most")
+    tolerance_m: float = Field(1e-4, ge=0, le=0.1, description="stop when no mean moves more than this")
+
+    @model_validator(mode="after")
+    def _work(self) -> SuperpixelConfig:
+        if self.count * self.max_iterations > MAX_KMEANS_WORK:
+            raise ValueError(f"count x max_iterations ({self.count} x {self.max_iterations}) must be at most "
+                             f"{MAX_KMEANS_WORK}: each iteration measures every ROI point against every superpixel")
+        return self
 
 
 class SelfIdentificationConfig(_Section):
@@ -92,7 +114,7 @@ class SphereModelConfig(_Section):
     """The robot model update law (§3.3.3, eq. 10)."""
 
     filter_factor: float = Field(0.9, ge=0, lt=1, description="k_fr: weight of the previous radius (eq. 10)")
-    min_points: int = Field(20, ge=1, description="T_k: a sphere with fewer assigned points is not updated")
+    min_points: int = Field(20, ge=1, le=MAX_POINTS, description="T_k: a sphere with fewer assigned points is not updated")
     initial_radius_m: float = Field(0.0, ge=0, le=1.0, description="radius of a sphere before its first update")
     radius_quantile: float = Field(
         0.75, gt=0, le=1,
@@ -106,12 +128,12 @@ class SphereModelConfig(_Section):
 
 
 class ObstacleConfig(_Section):
-    object_radius_m: float = Field(0.3, gt=0, le=3.0, description="d_pd: superpixel means this near an end-effector are the object to operate (eq. 11)")
-    obstacle_radius_m: float = Field(0.3, gt=0, le=3.0, description="d_obs: superpixel means this near an arm's movable links are its obstacles (eq. 12); guard method: points this near the arm's sphere surfaces")
+    object_radius_m: float = Field(0.3, gt=0, le=MAX_RADIUS_M, description="d_pd: superpixel means this near an end-effector are the object to operate (eq. 11)")
+    obstacle_radius_m: float = Field(0.3, gt=0, le=MAX_RADIUS_M, description="d_obs: superpixel means this near an arm's movable links are its obstacles (eq. 12); guard method: points this near the arm's sphere surfaces")
     surface_obstacles: bool = Field(
         True, description="guard method: a superpixel is an obstacle of an arm when at least min_points of its "
         "points are nearer than d_obs to the arm's sphere surfaces (eq. 13's measure), not by its mean (eq. 12)")
-    min_points: int = Field(5, ge=1, le=100000, description="guard method: see surface_obstacles")
+    min_points: int = Field(5, ge=1, le=MAX_POINTS, description="guard method: see surface_obstacles")
     object_contact: bool = Field(
         True, description="guard method: the object to operate (eq. 11) must also have a point within "
         "object_contact_m of the end-effector")
@@ -127,29 +149,29 @@ class CollisionConfig(_Section):
         True, description="guard method: a sphere is measured only where the camera does not see through it: the "
         "distance runs from the obstacle point towards x_k to the first point that is not seen as empty space")
     jump_reset_m: float = Field(
-        0.1, gt=0, le=2.0, description="guard method: the filter of eq. 13 restarts when the raw obstacle point "
+        0.1, gt=0, le=MAX_RADIUS_M, description="guard method: the filter of eq. 13 restarts when the raw obstacle point "
         "jumps farther than this in one frame (another obstacle became the nearest)")
 
 
 class AvoidanceConfig(_Section):
     """The control law (eq. 14-20)."""
 
-    start_distance_m: float = Field(0.25, gt=0, description="d_o: avoidance starts below this distance (eq. 16)")
-    critical_distance_m: float = Field(0.08, gt=0, description="d_c: full avoidance speed at or below this distance (eq. 16)")
+    start_distance_m: float = Field(0.25, gt=0, le=MAX_RADIUS_M, description="d_o: avoidance starts below this distance (eq. 16)")
+    critical_distance_m: float = Field(0.08, gt=0, le=MAX_RADIUS_M, description="d_c: full avoidance speed at or below this distance (eq. 16)")
     max_speed: float = Field(0.3, gt=0, le=5.0, description="v_max, m/s (eq. 16)")
     lead_time_s: float = Field(
         0.5, ge=0, le=2.0,
         description="time-to-collision lead of eq. 16: the law sees the distance predicted this far ahead, "
         "d - lead_time_s * max(0, closing speed), so an approaching obstacle gets the avoidance speed earlier while "
         "a static or receding one is seen at its distance; 0 is the paper's law")
-    restore_gain: float = Field(1.0, gt=0, description="K_r: gain of the restoring velocity (eq. 17), 1/s")
-    task_gain: float = Field(2.0, ge=0, description="K_e: gain on the end-effector position error (eq. 18), 1/s")
+    restore_gain: float = Field(1.0, gt=0, le=MAX_GAIN_PER_S, description="K_r: gain of the restoring velocity (eq. 17), 1/s")
+    task_gain: float = Field(2.0, ge=0, le=MAX_GAIN_PER_S, description="K_e: gain on the end-effector position error (eq. 18), 1/s")
     blend: float = Field(
         0.75, ge=0, le=1,
         description="alpha: avoidance vs. restoring blend in the null space (eq. 18) while an obstacle is inside d_o; "
         "0 (the restoring term in full) otherwise. The collision point moves away at about alpha * v_max: 0.75 keeps "
         "a hand rushing at ~0.6 m/s beyond d_c")
-    damping: float = Field(0.01, ge=0, description="damping of the pseudo-inverse near singularities")
+    damping: float = Field(0.01, ge=0, le=1.0, description="damping of the pseudo-inverse near singularities")
 
     @model_validator(mode="after")
     def _ordered(self) -> AvoidanceConfig:
@@ -163,9 +185,9 @@ class AvoidanceConfig(_Section):
 class WatchdogConfig(_Section):
     """When the daemon's output is stale: it then commands zero velocity and says so."""
 
-    max_joint_state_age_s: float = Field(0.1, gt=0, description="the newest joint state may be this old")
+    max_joint_state_age_s: float = Field(0.1, gt=0, le=MAX_AGE_S, description="the newest joint state may be this old")
     max_frames_behind: int = Field(
-        2, ge=0,
+        2, ge=0, le=1000,
         description="perception may be this many frames behind: frames skipped unprocessed, or no frame "
         "processed for more than this many + 1 frame periods (1 / camera.fps)")
 
@@ -226,12 +248,13 @@ def config_from_dict(data: dict[str, Any], source: str = "configuration") -> Gua
 
 
 def load_config(path: str | Path | None = None) -> GuardConfig:
-    """Load a TOML (.toml) or YAML (.yaml, .yml) file; None gives the defaults."""
+    """Load a TOML (.toml) or YAML (.yaml, .yml) file of UTF-8 text (a byte-order mark is
+    accepted); None gives the defaults."""
     if path is None:
         return GuardConfig()
     path = Path(path)
     try:
-        text = path.read_text(encoding="utf-8")
+        text = read_text(path, f"config file '{path}'", ConfigError)
     except OSError as e:
         raise ConfigError(f"cannot read config file '{path}': {e.strerror}") from None
     suffix = path.suffix.lower()
@@ -247,6 +270,15 @@ def load_config(path: str | Path | None = None) -> GuardConfig:
     return config_from_dict(data, source=f"config file '{path}'")
 
 
+_TOML_ESCAPES = {'"': '\\"', "\\": "\\\\", "\b": "\\b", "\t": "\\t", "\n": "\\n", "\f": "\\f", "\r": "\\r"}
+
+
+def _toml_string(value: str) -> str:
+    """`value` as a TOML basic string: quotes, backslashes and control characters escaped."""
+    return '"' + "".join(_TOML_ESCAPES.get(c) or (f"\\u{ord(c):04x}" if c < " " or c == "\x7f" else c)
+                         for c in value) + '"'
+
+
 def dump_config(config: GuardConfig) -> str:
     """The effective configuration as TOML text (written beside every run's outputs)."""
     lines: list[str] = []
@@ -256,7 +288,7 @@ def dump_config(config: GuardConfig) -> str:
             if value is None:
                 lines.append(f"# {key} = (default)")
             elif isinstance(value, str):
-                lines.append(f'{key} = "{value}"')
+                lines.append(f"{key} = {_toml_string(value)}")
             elif isinstance(value, bool):
                 lines.append(f"{key} = {'true' if value else 'false'}")
             else:

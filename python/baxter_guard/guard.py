@@ -1,7 +1,10 @@
 """The Python API: `Guard(config, robot, camera, T_camera_base).step(depth, joints, t)`.
-A thin typed façade over the C++ pipeline; the frame runs in one call with the GIL released."""
+A thin typed façade over the C++ pipeline; the frame runs in one call with the GIL released.
+One Guard may be shared by threads: its calls are serialised (see `Guard`)."""
 
 from __future__ import annotations
+
+import threading
 
 import numpy as np
 
@@ -74,7 +77,14 @@ def _arm(core_arm) -> ArmResult:
 
 
 class Guard:
-    """Self-identification and collision prediction for one depth camera watching the robot."""
+    """Self-identification and collision prediction for one depth camera watching the robot.
+
+    Thread safety: `step` and `reset` may be called from several threads on one Guard. A lock
+    serialises them: a second call waits until the running one has finished, because the pipeline
+    reuses its per-frame buffers and carries its filter state from frame to frame. The k-means
+    means, sphere radii and filters pass from call to call in the order the lock admits them, which
+    `FrameResult.index` records. Frames run in parallel only on separate Guards, each with its own
+    state."""
 
     def __init__(
         self,
@@ -88,14 +98,19 @@ class Guard:
         self.camera = camera or self.config.camera
         if T_camera_base is None:
             raise ValueError("T_camera_base is required: calibrate the camera (baxter-guard calibrate) and pass it")
-        self.T_camera_base = np.array(T_camera_base, dtype=np.float64)
+        self.T_camera_base = np.array(T_camera_base, dtype=np.float64, order="C")  # a copy, any layout
         if self.T_camera_base.shape != (4, 4):
             raise ValueError(f"T_camera_base must be 4x4, got shape {self.T_camera_base.shape}")
+        det = float(np.linalg.det(self.T_camera_base[:3, :3]))
+        if det < 0:
+            raise ValueError(f"T_camera_base: the rotation block is a reflection, det(R) = {det:.6g} "
+                             "(a rotation has det(R) = +1)")
         self._pipeline = _core.Pipeline(
             self.robot.kinematics.core, self.robot.skeleton.core, core_config(self.config),
             core_intrinsics(self.camera), self.T_camera_base,
         )
         self._index = 0
+        self._lock = threading.Lock()
 
     @property
     def joint_names(self) -> list[str]:
@@ -103,15 +118,18 @@ class Guard:
         return self.robot.joint_names
 
     def reset(self) -> None:
-        """Forget the k-means means, sphere radii and collision filters."""
-        self._pipeline.reset()
+        """Forget the k-means means, sphere radii and collision filters (after a running `step`)."""
+        with self._lock:
+            self._pipeline.reset()
 
     def step(self, depth: np.ndarray, joints: np.ndarray, t: float) -> FrameResult:
         """One frame: depth (H, W) uint16 millimetres (0 = no reading), joints (n,) float64 in
-        `joint_names` order, t seconds. Raises ValueError naming a bad input."""
-        r = self._pipeline.process(depth, joints, float(t))
-        index = self._index
-        self._index += 1
+        `joint_names` order, t seconds. Raises ValueError naming a bad input. Waits while another
+        thread's `step` or `reset` on this Guard runs."""
+        with self._lock:
+            r = self._pipeline.process(depth, joints, float(t))
+            index = self._index
+            self._index += 1
         return FrameResult(
             index=index,
             t=float(t),

@@ -26,9 +26,10 @@ from typing import Any
 
 import numpy as np
 from PIL import Image
+from pydantic import ValidationError
 
 from .atomic import StagedDirectory, write_json_atomic, write_text_atomic
-from .config import CameraConfig
+from .config import CameraConfig, describe_validation_error
 from .result import ARMS, LABEL_OTHER
 
 FORMAT = "baxter-guard-recording/1"
@@ -127,6 +128,11 @@ class RecordingMeta:
                 raise ValueError(f"{name} must be positive, got {getattr(self, name)!r}")
         self.fx, self.fy, self.depth_unit_m = float(self.fx), float(self.fy), float(self.depth_unit_m)
         self.cx, self.cy = _number(self.cx, "cx"), _number(self.cy, "cy")
+        try:  # the bounds of a configured camera (docs/configuration.md)
+            CameraConfig(width=self.width, height=self.height, fx=self.fx, fy=self.fy, cx=self.cx, cy=self.cy,
+                         depth_unit_m=self.depth_unit_m)
+        except ValidationError as e:
+            raise ValueError("; ".join(describe_validation_error(error) for error in e.errors())) from None
         self.T_camera_base = _rigid(self.T_camera_base, "T_camera_base")
         if not isinstance(self.joint_names, (list, tuple)) or not all(isinstance(n, str) and n for n in self.joint_names):
             raise ValueError(f"joint_names must be a list of non-empty strings, got {self.joint_names!r}")

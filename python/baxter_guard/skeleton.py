@@ -10,6 +10,7 @@ import yaml
 from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_validator, model_validator
 
 from .config import describe_validation_error
+from .textfile import read_text
 
 
 class SkeletonError(ValueError):
@@ -82,7 +83,7 @@ def load_skeleton_spec(path: str | Path) -> SkeletonSpec:
     """Read and validate a skeleton definition YAML file."""
     path = Path(path)
     try:
-        data = yaml.safe_load(path.read_text(encoding="utf-8"))
+        data = yaml.safe_load(read_text(path, f"skeleton file '{path}'", SkeletonError))
     except OSError as e:
         raise SkeletonError(f"cannot read skeleton file '{path}': {e.strerror}") from None
     except yaml.YAMLError as e:

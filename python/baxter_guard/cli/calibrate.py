@@ -6,6 +6,7 @@ from enum import Enum
 from pathlib import Path
 from typing import Annotated
 
+import numpy as np
 import typer
 from rich.markup import escape
 from rich.table import Table
@@ -15,6 +16,7 @@ from baxter_guard.calibration import CalibrationError, calibrate, read_pairs_csv
 from baxter_guard.cli.app import app, console, fail
 
 RMS_WARNING_M = 0.010
+MAX_TABLE_ROWS = 20  # more pairs: the table shows those with the largest residuals, and counts the rest
 
 
 class CalibrationMethod(str, Enum):
@@ -43,7 +45,8 @@ def calibrate_command(
 
     Each CSV row is one point in both frames (base: end-effector forward kinematics; camera: picked in the cloud).
 
-    Prints the residual of every pair and the RMS, and warns when the RMS exceeds 10 mm.
+    Prints the residual of every pair (of the 20 largest, and counts, for more pairs) and the RMS,
+    and warns when the RMS exceeds 10 mm.
 
     Example:
 
@@ -64,15 +67,22 @@ def calibrate_command(
     except OSError as e:
         raise fail(f"cannot write {output}: {e.strerror or e}") from None
 
-    table = Table(title=f"Calibration residuals ({result.method}, {len(result.residuals_m)} pairs)")
+    count, worst = len(result.residuals_m), int(result.residuals_m.argmax())
+    shown = range(count) if count <= MAX_TABLE_ROWS else sorted(np.argsort(result.residuals_m)[-MAX_TABLE_ROWS:])
+    largest = f"; the {MAX_TABLE_ROWS} largest residuals" if count > MAX_TABLE_ROWS else ""
+    table = Table(title=f"Calibration residuals ({result.method}, {count} pairs{largest})")
     table.add_column("pair", justify="right")
     table.add_column("x_base, y_base, z_base (m)", justify="right")
     table.add_column("residual (mm)", justify="right")
-    worst = int(result.residuals_m.argmax())
-    for i, (point, residual) in enumerate(zip(points_base, result.residuals_m)):
+    for i in shown:
         style = "bold" if i == worst else None
-        table.add_row(str(i), ", ".join(f"{v:.3f}" for v in point), f"{residual * 1e3:.2f}", style=style)
+        table.add_row(str(i), ", ".join(f"{v:.3f}" for v in points_base[i]), f"{result.residuals_m[i] * 1e3:.2f}",
+                      style=style)
     console.print(table)
+    if count > MAX_TABLE_ROWS:
+        above = int(np.count_nonzero(result.residuals_m > RMS_WARNING_M))
+        console.print(f"{count} pairs ({count - MAX_TABLE_ROWS} not shown): median residual "
+                      f"{np.median(result.residuals_m) * 1e3:.2f} mm, {above} above {RMS_WARNING_M * 1e3:.0f} mm")
     console.print(f"RMS: {result.rms_m * 1e3:.2f} mm")
     if result.rms_m > RMS_WARNING_M:
         console.print(

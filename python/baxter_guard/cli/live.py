@@ -99,16 +99,19 @@ def load_live_setup(config: Path | None, calibration: Path, source: FrameSourceN
 
 def connect_live(effective, robot, source: FrameSourceName, depth_topic: str, device, ignore_joint, json_logs: bool,
                  command: bool = False, arm_joints: dict | None = None):
-    """The ROS node, bridge and frame source of a live run; a CLI error without a ROS master."""
-    import rosgraph
-
+    """The ROS node, bridge and frame source of a live run; a CLI error without a ROS master or with a
+    ROS_MASTER_URI that is not a URI."""
     from baxter_guard.daemon.logs import configure_logging
     from baxter_guard.daemon.sources import DeviceFrames, RosFrames
-    from baxter_guard.ros import RosBridge, init_node, master_online
+    from baxter_guard.ros import MasterUriError, RosBridge, init_node, master_online, master_uri
 
     ignored = set(ignore_joint or ()) | (set(urdf_joint_names(robot.urdf_path)) - set(robot.joint_names))
-    if not master_online():
-        raise fail(f"no ROS master at {rosgraph.get_master_uri()} (start roscore or set ROS_MASTER_URI)")
+    try:
+        online = master_online()
+    except MasterUriError as e:
+        raise fail(str(e)) from None
+    if not online:
+        raise fail(f"no ROS master at {master_uri()} (start roscore or set ROS_MASTER_URI)")
     init_node()
     configure_logging(json_logs)  # after rospy's own logging set-up
     bridge = RosBridge(robot.joint_names, effective.camera, depth_topic=depth_topic if source is FrameSourceName.ros else None,

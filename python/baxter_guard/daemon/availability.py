@@ -54,12 +54,13 @@ def freenect_status() -> SourceStatus:
 def ros_status() -> SourceStatus:
     sensors = "any depth camera whose driver publishes sensor_msgs/Image (16UC1 or 32FC1)"
     try:
-        import rosgraph
-
-        from ..ros import master_online
+        from ..ros import MasterUriError, master_online, master_uri
     except ImportError as e:
         return SourceStatus("ros", False, f"rospy is not importable ({e}); install Debian's python3-rospy", sensors)
-    uri = rosgraph.get_master_uri()
+    try:
+        uri = master_uri()
+    except MasterUriError as e:
+        return SourceStatus("ros", False, str(e), sensors)
     if not master_online():
         return SourceStatus("ros", False, f"no ROS master at {uri} (start roscore or set ROS_MASTER_URI)", sensors)
     return SourceStatus("ros", True, f"ROS master at {uri} (ROS_IP={os.environ.get('ROS_IP', 'unset')})", sensors)

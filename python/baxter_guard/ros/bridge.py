@@ -41,9 +41,27 @@ def command_topic(arm: str) -> str:
     return f"/robot/limb/{arm}/joint_command"
 
 
+class MasterUriError(ValueError):
+    """ROS_MASTER_URI is not a master's address; the message names the variable and its value."""
+
+
+def master_uri() -> str:
+    """The ROS master's URI (ROS_MASTER_URI, default http://localhost:11311/), checked to be
+    http://HOST:PORT; MasterUriError otherwise."""
+    uri = rosgraph.get_master_uri()
+    try:
+        rosgraph.network.parse_http_host_and_port(uri)
+    except ValueError as e:
+        raise MasterUriError(f"ROS_MASTER_URI={uri!r} is not a ROS master URI ({e}); expected http://HOST:PORT, "
+                             "e.g. http://localhost:11311") from None
+    return uri
+
+
 def master_online(timeout_s: float = 3.0) -> bool:
-    """Whether the ROS master at ROS_MASTER_URI answers within timeout_s. rosgraph's own check
-    waits for the operating system's TCP timeout (minutes) when the master's host is down."""
+    """Whether the ROS master at ROS_MASTER_URI answers within timeout_s (MasterUriError when the
+    variable is not a URI). rosgraph's own check waits for the operating system's TCP timeout
+    (minutes) when the master's host is down."""
+    master_uri()
     previous = socket.getdefaulttimeout()
     socket.setdefaulttimeout(timeout_s)  # xmlrpc.client's connections take the default timeout
     try:
