@@ -63,6 +63,7 @@ void bindPerception(py::module_& m) {
       .def_readwrite("previous_radius_m", &PipelineConfig::previous_radius_m)
       .def_readwrite("surface_obstacles", &PipelineConfig::surface_obstacles)
       .def_readwrite("refine_robot", &PipelineConfig::refine_robot)
+      .def_readwrite("release_outside_union", &PipelineConfig::release_outside_union)
       .def_readwrite("occlusion_prior", &PipelineConfig::occlusion_prior)
       .def_readwrite("conservative_distance", &PipelineConfig::conservative_distance)
       .def_readwrite("contact_object", &PipelineConfig::contact_object)

@@ -73,7 +73,7 @@ TEST(SurfaceRules, RobotPointsBeyondTheEnvelopeAndTheNoiseMarginAreReleased) {
   const std::vector<double> radii = {0.045}, envelopes = {0.05};
   const std::vector<std::int32_t> updates = {10};
   const SphereView view{&centres, &radii, &envelopes, &updates, 10};
-  refineRobot(p, cluster, superpixels, view, noise, true, labels);
+  refineRobot(p, cluster, superpixels, view, noise, true, false, labels);
   EXPECT_EQ(labels.robot, (std::vector<std::uint8_t>{1, 0, 0, 1, 0}));
   EXPECT_EQ(labels.label[1], kOther);
   EXPECT_EQ(labels.model, (std::vector<std::uint8_t>{1, 0, 0, 0, 0}));  // absorbed points do not grow the model
@@ -82,8 +82,38 @@ TEST(SurfaceRules, RobotPointsBeyondTheEnvelopeAndTheNoiseMarginAreReleased) {
   const SphereView unlearned{&centres, &radii, &envelopes, &young, 10};
   labels.robot = {1, 1, 1, 0, 0};
   labels.label = {kRobot, kRobot, kRobot, kOther, kOther};
-  refineRobot(p, cluster, superpixels, unlearned, noise, true, labels);
+  refineRobot(p, cluster, superpixels, unlearned, noise, true, false, labels);
   EXPECT_EQ(labels.robot, (std::vector<std::uint8_t>{1, 1, 1, 0, 0}));
+}
+
+TEST(SurfaceRules, APointInsideAnotherLearnedSphereIsNotReleased) {
+  // Sphere 0 at the origin (envelope 0.05 m) is nearest to both points; sphere 1 at x = 0.12 m has
+  // envelope 0.10 m. At z = 2 m the margin is 3 sigma_z(2).
+  const DepthNoise noise;
+  RoiPoints p;
+  addPoint(p, 0.05f, 0, 0.05f, 0, 0.0707f, 0.0f);  // 0.087 m from x_1: inside sphere 1's envelope
+  addPoint(p, -0.09f, 0, 0, 0, 0.09f, 0.0f);         // 0.21 m from x_1: outside both
+  for (std::size_t i = 0; i < p.size(); ++i) p.z[i] += 2.0f;
+  const std::vector<std::int32_t> cluster = {0, 0};
+  const std::vector<std::int8_t> superpixels = {kRobot};
+  Eigen::Matrix3Xd centres = Eigen::Matrix3Xd::Zero(3, 2);
+  centres.row(2).setConstant(2.0);
+  centres(0, 1) = 0.12;
+  const std::vector<double> radii = {0.05, 0.10}, envelopes = {0.05, 0.10};
+  const std::vector<std::int32_t> updates = {10, 10};
+  const SphereView view{&centres, &radii, &envelopes, &updates, 10};
+  PointLabels labels;
+  auto reset = [&] {
+    labels.label = {kRobot, kRobot};
+    labels.arms.assign(2, 0);
+    labels.robot = {1, 1};
+  };
+  reset();
+  refineRobot(p, cluster, superpixels, view, noise, true, /*union_of_spheres=*/true, labels);
+  EXPECT_EQ(labels.robot, (std::vector<std::uint8_t>{1, 0}));
+  reset();
+  refineRobot(p, cluster, superpixels, view, noise, true, /*union_of_spheres=*/false, labels);
+  EXPECT_EQ(labels.robot, (std::vector<std::uint8_t>{0, 0}));  // its nearest sphere alone releases it
 }
 
 TEST(SurfaceRules, ObstaclesAreSuperpixelsWithEnoughPointsNearTheSphereSurface) {

@@ -43,6 +43,7 @@ struct PipelineConfig {
   // The guard method: each rule can be switched off on its own (the evaluation's ablation rows).
   bool surface_obstacles = true;      // obstacles by their nearest points to the sphere surfaces (eq. 13's measure)
   bool refine_robot = true;           // robot superpixel points outside the learned envelope are released
+  bool release_outside_union = true;  // ... only when outside every learned sphere's envelope, not just the nearest's
   bool occlusion_prior = true;        // spheres never seen take their segment's radius
   bool conservative_distance = true;  // report the nearer of the raw and the filtered pair (eq. 13)
   bool contact_object = true;         // the object to operate must touch the gripper (eq. 11)

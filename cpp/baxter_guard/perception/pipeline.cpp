@@ -84,7 +84,7 @@ void Pipeline::process(const std::uint16_t* depth, const Eigen::VectorXd& q, dou
     if (guard) {
       // Robot points against the model learned so far, then the object held to contact (eq. 9, 11).
       refineRobot(roi_, cluster_, out.superpixel_labels, view, noise_, config_.refine_robot,
-                  point_labels_);
+                  config_.release_outside_union, point_labels_);
       if (config_.contact_object)
         requireObjectContact(roi_, cluster_, skeleton_.end_effectors_camera, config_.object_contact_m,
                              out.superpixel_labels, surface_buffers_, point_labels_);

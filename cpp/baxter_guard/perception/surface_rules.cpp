@@ -13,9 +13,25 @@ float DepthNoise::margin(float z_m) const {
   return static_cast<float>(std::max(min_m, sigmas * sigma_z));
 }
 
+namespace {
+
+/// Whether ROI point i lies within `margin` of some learned sphere's envelope, |p - x_s| <= R*_s + margin.
+bool insideAnyEnvelope(const RoiPoints& points, std::size_t i, const SphereView& spheres, float margin) {
+  const Eigen::Matrix3Xd& centres = *spheres.centres;
+  for (Eigen::Index s = 0; s < centres.cols(); ++s) {
+    if (!spheres.learned(static_cast<std::int32_t>(s))) continue;
+    const double reach = (*spheres.envelopes)[s] + margin;
+    const double dx = points.x[i] - centres(0, s), dy = points.y[i] - centres(1, s), dz = points.z[i] - centres(2, s);
+    if (dx * dx + dy * dy + dz * dz <= reach * reach) return true;
+  }
+  return false;
+}
+
+}  // namespace
+
 void refineRobot(const RoiPoints& points, const std::vector<std::int32_t>& cluster,
                  const std::vector<std::int8_t>& superpixel_labels, const SphereView& spheres,
-                 const DepthNoise& noise, bool refine, PointLabels& out) {
+                 const DepthNoise& noise, bool refine, bool union_of_spheres, PointLabels& out) {
   const std::size_t n = points.size();
   out.model.assign(out.robot.begin(), out.robot.end());
   if (!refine || spheres.updates->empty()) return;
@@ -26,7 +42,8 @@ void refineRobot(const RoiPoints& points, const std::vector<std::int32_t>& clust
     const float outside = points.nearest_point_distance[i] - envelope;
     if (superpixel_labels[cluster[i]] == kRobot) {
       // A robot superpixel's point beyond its envelope by more than the sensor's noise is not robot.
-      if (outside > noise.margin(points.z[i])) {
+      const float margin = noise.margin(points.z[i]);
+      if (outside > margin && !(union_of_spheres && insideAnyEnvelope(points, i, spheres, margin))) {
         out.robot[i] = out.model[i] = 0;
         out.label[i] = kOther;
         out.arms[i] = 0;

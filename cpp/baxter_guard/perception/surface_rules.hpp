@@ -43,13 +43,16 @@ struct SurfaceBuffers {
 
 /// Robot points, before the sphere update (uses the previous frame's model). In a robot superpixel
 /// (eq. 9) a point stays robot unless its sphere is learned and it lies more than the noise margin
-/// outside that sphere's envelope (|p - x_k*| > R*_k + margin); released points become label kOther. Outside robot superpixels, a point inside a
+/// outside that sphere's envelope (|p - x_k*| > R*_k + margin) and, with `union_of_spheres`, outside
+/// every learned sphere's envelope by the margin too (the model is the union of its spheres: near
+/// where links meet, the nearest x_k is not always the sphere that holds p); released points become
+/// label kOther. Outside robot superpixels, a point inside a
 /// learned envelope (|p - x_k*| <= R*_k) is robot. `out.model` marks the points that update the
 /// sphere model: the robot points of robot superpixels only, so an envelope never grows from what
 /// it absorbed. With `refine` false the paper's labels stand and `out.model` = `out.robot`.
 void refineRobot(const RoiPoints& points, const std::vector<std::int32_t>& cluster,
                  const std::vector<std::int8_t>& superpixel_labels, const SphereView& spheres,
-                 const DepthNoise& noise, bool refine, PointLabels& out);
+                 const DepthNoise& noise, bool refine, bool union_of_spheres, PointLabels& out);
 
 /// Eq. 11 held to contact: an object superpixel whose nearest point is `contact_m` or farther from
 /// both end-effectors is not the object (its label becomes kOther, its points candidates).
