@@ -74,6 +74,9 @@ class SuperpixelConfig(_Section):
 
     count: int = Field(30, ge=1, le=MAX_SUPERPIXELS, description="k_s, the number of superpixels")
     max_iterations: int = Field(10, ge=1, le=MAX_KMEANS_ITERATIONS, description="k-means iterations per frame at most")
+    seed_iterations: int = Field(
+        100, ge=1, le=MAX_KMEANS_ITERATIONS, description="guard method: k-means iterations at most on the frame that seeds the means "
+        "(it inherits nothing, so it runs to convergence; the paper's method keeps max_iterations)")
     tolerance_m: float = Field(1e-4, ge=0, le=0.1, description="stop when no mean moves more than this")
 
     @model_validator(mode="after")
@@ -93,6 +96,9 @@ class SelfIdentificationConfig(_Section):
     refine_robot: bool = Field(
         True, description="guard method: a robot superpixel's point more than the sensor's noise margin outside its "
         "learned sphere envelope is released, and a point inside a learned envelope is robot")
+    release_outside_union: bool = Field(
+        True, description="guard method: a robot superpixel's point is released only when it lies outside every "
+        "learned sphere's envelope by the noise margin (the model is the union of its spheres), not only its nearest")
     envelope_quantile: float = Field(
         1.0, gt=0, le=1, description="guard method: the envelope R_k of a sphere is this quantile of its robot "
         "points' distances to x_k, filtered like eq. 10")

@@ -31,6 +31,7 @@ def core_config(config: GuardConfig) -> _core.PipelineConfig:
     c.roi_radius_m = config.roi.radius_m
     c.superpixels = config.superpixels.count
     c.kmeans_max_iterations = config.superpixels.max_iterations
+    c.kmeans_seed_iterations = config.superpixels.seed_iterations
     c.kmeans_tolerance_m = config.superpixels.tolerance_m
     c.robot_threshold_m = config.self_identification.robot_threshold_m
     c.sphere_filter = config.sphere_model.filter_factor
@@ -43,6 +44,7 @@ def core_config(config: GuardConfig) -> _core.PipelineConfig:
     c.previous_radius_m = config.method.previous_radius_m
     c.surface_obstacles = config.obstacles.surface_obstacles
     c.refine_robot = config.self_identification.refine_robot
+    c.release_outside_union = config.self_identification.release_outside_union
     c.occlusion_prior = config.sphere_model.occlusion_prior
     c.conservative_distance = config.collision.conservative
     c.contact_object = config.obstacles.object_contact
