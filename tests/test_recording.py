@@ -14,6 +14,7 @@ from PIL import Image
 from baxter_guard.analytic import ARM_LEFT, ARM_RIGHT, true_arm_distance
 from baxter_guard.camera import invert_transform
 from baxter_guard.config import CameraConfig, GuardConfig
+from baxter_guard.outputs import MANIFEST_FILE
 from baxter_guard.recording import FORMAT, Recording, RecordingError, RecordingMeta, RecordingWriter
 from baxter_guard.result import ARMS
 
@@ -141,7 +142,7 @@ def test_a_recording_without_truth(tmp_path):
     recording = Recording.open(tmp_path / "rec")
     assert not recording.has_truth and not recording.has_truth_labels
     assert all(f.truth_labels is None and f.truth_arms is None for f in recording)
-    assert sorted(p.name for p in (tmp_path / "rec").iterdir()) == ["depth", "frames.jsonl", "meta.json"]
+    assert sorted(p.name for p in (tmp_path / "rec").iterdir()) == [MANIFEST_FILE, "depth", "frames.jsonl", "meta.json"]
 
 
 def test_camera_config_takes_the_intrinsics_from_meta_and_the_range_from_base():
@@ -204,11 +205,11 @@ def test_overwrite_protection(tmp_path):
     assert [p.name for p in tmp_path.iterdir()] == ["rec"]  # no temporary or old directories left
 
 
-def test_overwrite_refuses_a_directory_that_is_not_a_recording(tmp_path):
+def test_a_directory_that_is_not_a_recording_is_refused_naming_it(tmp_path):
     (tmp_path / "notes").mkdir()
     (tmp_path / "notes" / "thesis.tex").write_text("precious")
-    with pytest.raises(FileExistsError, match="not a recording"):
-        RecordingWriter(tmp_path / "notes", small_meta(), overwrite=True)
+    with pytest.raises(FileExistsError, match=f"{tmp_path / 'notes'} exists and is not a recording"):
+        RecordingWriter(tmp_path / "notes", small_meta())
     assert (tmp_path / "notes" / "thesis.tex").read_text() == "precious"
 
 

@@ -13,6 +13,7 @@ import pytest
 
 from baxter_guard.config import GuardConfig, RobotConfig, config_from_dict
 from baxter_guard.guard import Guard
+from baxter_guard.outputs import MANIFEST_FILE
 from baxter_guard.recording import Recording, RecordingError, read_png
 from baxter_guard.replay import METHODS, iter_results, method_config, recording_guard, replay
 from baxter_guard.result import ARMS, LABEL_OBSTACLE
@@ -70,7 +71,7 @@ def test_results_have_the_documented_keys(replayed):
             assert set(arm) == {"distance", "distance_raw", "closing_speed_mps", "p_robot", "p_obstacle"}
     assert summary["frames"] == len(GAPS) and summary["median_ms"] > 0
     assert summary["fps"] == pytest.approx(1000 / summary["median_ms"])
-    assert sorted(p.name for p in out.iterdir()) == ["config.toml", "labels", "results.jsonl"]
+    assert sorted(p.name for p in out.iterdir()) == [MANIFEST_FILE, "config.toml", "labels", "results.jsonl"]
 
 
 def test_distances_equal_those_of_guard_step(replayed, direct):

@@ -78,7 +78,7 @@ def _simulate_scene(scene: str, config_data: dict, out_dir: Path, frames: int | 
 
     config = config_from_dict(config_data)
     world = World.create(load_robot(config.robot, config.skeleton.spacing_m))
-    return simulate(world, scene, out_dir, config.camera, frames, seed, overwrite=True,
+    return simulate(world, scene, out_dir, config.camera, frames, seed,
                     progress=lambda done, total: updates.put((scene, "frame", (done, total))))
 
 

@@ -15,12 +15,12 @@ from __future__ import annotations
 
 import os
 from dataclasses import asdict, dataclass
-from pathlib import Path
 
 import numpy as np
 
 from . import _core
-from .atomic import StagedDirectory, write_json_atomic
+from .atomic import write_json_atomic
+from .outputs import OutputDirectory
 from .recording import Recording, RecordingError
 
 INDEX_FILE = "INDEX.txt"
@@ -53,19 +53,16 @@ def frame_name(t: float, index: int) -> str:
     return f"d-{t:f}-{index}.pgm"
 
 
-def _replaceable(directory: Path) -> bool:
-    return not any(directory.iterdir()) or (directory / SUMMARY_FILE).is_file()
-
-
-def write_dump(recording: Recording, output: str | os.PathLike[str], on_frame=None) -> DumpSummary:
+def write_dump(recording: Recording, output: str | os.PathLike[str], on_frame=None,
+               overwrite: bool = False) -> DumpSummary:
     """Write `recording` as a fakenect dump at `output` (appears complete or not at all; replaces
-    only an earlier dump); RecordingError naming the recording when it is not 640×480.
-    `on_frame(i)` after each frame."""
+    an earlier dump, anything else only with `overwrite`, as `outputs` rules); RecordingError
+    naming the recording when it is not 640×480. `on_frame(i)` after each frame."""
     meta = recording.meta
     if (meta.width, meta.height) != SIZE:
         raise RecordingError(f"{recording.directory}: a Kinect v1 dump is 640x480, the recording is "
                              f"{meta.width}x{meta.height}")
-    staged = StagedDirectory(output, _replaceable, "a fakenect dump")
+    staged = OutputDirectory(output, "fakenect-dump", overwrite=overwrite, inputs=(recording.directory,))
     try:
         names, valid, lost, changes = [], 0, 0, []
         for i, frame in enumerate(recording):

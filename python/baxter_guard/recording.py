@@ -19,7 +19,7 @@ import json
 import math
 import numbers
 import os
-from collections.abc import Callable, Iterator, Sequence
+from collections.abc import Iterator, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -28,8 +28,9 @@ import numpy as np
 from PIL import Image
 from pydantic import ValidationError
 
-from .atomic import StagedDirectory, write_json_atomic, write_text_atomic
+from .atomic import write_json_atomic, write_text_atomic
 from .config import CameraConfig, describe_validation_error
+from .outputs import OutputDirectory
 from .result import ARMS, LABEL_OTHER
 
 FORMAT = "baxter-guard-recording/1"
@@ -222,10 +223,6 @@ def frame_file(folder: str, index: int) -> str:
     return f"{folder}/{index:06d}.png"
 
 
-def _empty_or_has(marker: str) -> Callable[[Path], bool]:
-    return lambda directory: not any(directory.iterdir()) or (directory / marker).is_file()
-
-
 # --------------------------------------------------------------------------------------------
 # Writing
 
@@ -234,16 +231,16 @@ class RecordingWriter:
     """Write a recording frame by frame: `with RecordingWriter(dir, meta) as w: w.add(t, depth, joints)`.
 
     The recording appears at `directory` only when the writer closes without error; an exception
-    inside the `with` block leaves nothing there. An existing `directory` is an error unless
-    `overwrite` (and then it must be a recording or empty; it is replaced at close)."""
+    inside the `with` block leaves nothing there. An existing `directory` other than an empty one
+    is refused (OutputRefused) unless `overwrite`, and then replaced at close (`outputs`).
+    `command` is the writing command the recording's manifest names."""
 
-    def __init__(self, directory: str | os.PathLike[str], meta: RecordingMeta, overwrite: bool = False):
+    def __init__(self, directory: str | os.PathLike[str], meta: RecordingMeta, overwrite: bool = False,
+                 command: str = "record"):
         if not isinstance(meta, RecordingMeta):
             raise TypeError(f"meta must be a RecordingMeta, got {type(meta).__name__}")
-        if Path(directory).exists() and not overwrite:
-            raise FileExistsError(f"{directory} already exists (overwrite=True replaces it)")
         self.meta = meta
-        self._stage = StagedDirectory(directory, _empty_or_has(META_FILE), "a recording")
+        self._stage = OutputDirectory(directory, command, overwrite=overwrite)
         (self._stage.path / DEPTH_DIR).mkdir()
         self._frame_lines: list[str] = []
         self._truth_lines: list[str] = []
@@ -255,6 +252,11 @@ class RecordingWriter:
     @property
     def directory(self) -> Path:
         return self._stage.target
+
+    @property
+    def staging(self) -> Path:
+        """The directory being assembled: a file written here is part of the recording."""
+        return self._stage.path
 
     def __len__(self) -> int:
         return len(self._frame_lines)

@@ -11,10 +11,11 @@ from pathlib import Path
 
 import numpy as np
 
-from .atomic import StagedDirectory, write_text_atomic
+from .atomic import write_text_atomic
 from .camera import invert_transform
 from .config import GuardConfig, config_from_dict, dump_config
 from .guard import Guard
+from .outputs import OutputDirectory
 from .recording import (META_FILE, FrameRecord, Recording, RecordingError, frame_file,
                         write_png)
 from .result import ARMS, FrameResult
@@ -114,11 +115,6 @@ def result_line(record: FrameRecord, result: FrameResult, T_base_camera: np.ndar
     return {"index": record.index, "t": record.t, "timings_ms": timings_ms, "arms": arms}
 
 
-def _replaceable_output(directory: Path) -> bool:
-    """An output directory may be replaced if it is empty or holds an earlier replay's results."""
-    return not any(directory.iterdir()) or (directory / RESULTS_FILE).is_file()
-
-
 def replay(
     recording_dir: str | os.PathLike[str],
     out_dir: str | os.PathLike[str],
@@ -126,11 +122,13 @@ def replay(
     method: str = "guard",
     labels: bool = False,
     progress: Callable[[int, int], None] | None = None,
+    overwrite: bool = False,
 ) -> dict:
     """Run `method` over every frame of the recording and write OUT/results.jsonl, OUT/config.toml
     and, with `labels`, OUT/labels/NNNNNN.png. OUT appears only once every frame succeeded (an
-    earlier replay's OUT is replaced then); on an error OUT is left as it was. `progress(done,
-    total)` is called after each frame. Returns {frames, median_ms, fps, wall_s, method, output}:
+    earlier replay's OUT is replaced then; anything else at OUT only with `overwrite`, as
+    `outputs` rules); on an error OUT is left as it was. `progress(done, total)` is called after
+    each frame. Returns {frames, median_ms, fps, wall_s, method, output}:
     median_ms is the core's own per-frame clock, fps what that median sustains."""
     recording = Recording.open(recording_dir)
     guard = recording_guard(recording, method_config(config, method))
@@ -138,7 +136,7 @@ def replay(
     lines: list[str] = []
     totals_ms: list[float] = []
     start = time.perf_counter()
-    with StagedDirectory(out_dir, _replaceable_output, "a replay output") as stage:
+    with OutputDirectory(out_dir, "replay", overwrite=overwrite, inputs=(recording_dir,)) as stage:
         if labels:
             (stage.path / LABELS_DIR).mkdir()
         for record, result in iter_results(recording, guard):

@@ -2,15 +2,26 @@
 
 from __future__ import annotations
 
+import json
 from pathlib import Path
 
 import typer
 from rich.progress import Progress
 from rich.table import Table
 
-from baxter_guard.atomic import write_json_atomic
 from baxter_guard.cli.app import app, console, fail
+from baxter_guard.cli.overwrite import OverwriteOption
 from baxter_guard.config import ConfigError, load_config
+from baxter_guard.outputs import OutputRefused, check_output, write_output_file
+
+
+def is_bench_file(path: Path) -> bool:
+    """Whether `path` holds results `bench --json` wrote."""
+    try:
+        data = json.loads(path.read_text(encoding="utf-8"))
+    except (OSError, ValueError):  # ValueError: not JSON, not UTF-8
+        return False
+    return isinstance(data, dict) and {"methods", "speedup_core_vs"} <= set(data)
 
 
 @app.command()
@@ -20,6 +31,7 @@ def bench(
         10, "--baseline-frames", min=1, help="Frames for each (slow) baseline: numpy reference, PCL primitives."),
     json_path: Path = typer.Option(None, "--json", help="Write the results as JSON here."),
     config: Path = typer.Option(None, "--config", "-c", help="TOML or YAML configuration file."),
+    overwrite: OverwriteOption = False,
 ) -> None:
     """Time every pipeline stage of the C++ core and of its baselines (the numpy reference, and PCL
     primitives: pcl::KdTreeFLANN + pcl::Kmeans) on the same frames.
@@ -29,9 +41,12 @@ def bench(
     from baxter_guard.bench import run_bench
     from baxter_guard.robot import load_robot
 
+    output_rule = {"overwrite": overwrite, "inputs": (config,), "is_own": is_bench_file}
     try:
+        if json_path:
+            check_output(json_path, "bench", **output_rule)
         effective = load_config(config)
-    except ConfigError as e:
+    except (OutputRefused, ConfigError) as e:
         raise fail(str(e)) from None
     robot = load_robot(effective.robot, effective.skeleton.spacing_m)
     with Progress(console=console, transient=True) as bar:
@@ -52,5 +67,10 @@ def bench(
     for name, ratio in results["speedup_core_vs"].items():
         console.print(f"core ({effective.method.name}) takes {1 / ratio:.2f}x the time of {name}")
     if json_path:
-        write_json_atomic(json_path, results)
+        try:
+            write_output_file(json_path, json.dumps(results, indent=2) + "\n", "bench", **output_rule)
+        except OutputRefused as e:
+            raise fail(str(e)) from None
+        except OSError as e:
+            raise fail(f"cannot write {json_path}: {e.strerror or e}") from None
         console.print(f"wrote {json_path}")

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import json
 from enum import Enum
 from pathlib import Path
 from typing import Annotated
@@ -11,9 +12,10 @@ import typer
 from rich.markup import escape
 from rich.table import Table
 
-from baxter_guard.atomic import write_json_atomic
-from baxter_guard.calibration import CalibrationError, calibrate, read_pairs_csv
+from baxter_guard.calibration import CalibrationError, calibrate, load_calibration, read_pairs_csv
 from baxter_guard.cli.app import app, console, fail
+from baxter_guard.cli.overwrite import OverwriteOption
+from baxter_guard.outputs import OutputRefused, write_output_file
 
 RMS_WARNING_M = 0.010
 MAX_TABLE_ROWS = 20  # more pairs: the table shows those with the largest residuals, and counts the rest
@@ -22,6 +24,15 @@ MAX_TABLE_ROWS = 20  # more pairs: the table shows those with the largest residu
 class CalibrationMethod(str, Enum):
     rigid = "rigid"
     exact4 = "exact4"
+
+
+def is_calibration_file(path: Path) -> bool:
+    """Whether `path` holds a calibration `calibrate` wrote (one `load_calibration` accepts)."""
+    try:
+        load_calibration(path)
+    except (CalibrationError, OSError, ValueError):  # ValueError: not UTF-8
+        return False
+    return True
 
 
 @app.command("calibrate")
@@ -40,13 +51,15 @@ def calibrate_command(
         CalibrationMethod,
         typer.Option(help="rigid: least squares over N >= 4 pairs; exact4: the paper's eq. 4 on exactly 4 pairs."),
     ] = CalibrationMethod.rigid,
+    overwrite: OverwriteOption = False,
 ) -> None:
     """Estimate T_camera_base (robot base -> camera, eq. 3) from >= 4 point pairs.
 
     Each CSV row is one point in both frames (base: end-effector forward kinematics; camera: picked in the cloud).
 
     Prints the residual of every pair (of the 20 largest, and counts, for more pairs) and the RMS,
-    and warns when the RMS exceeds 10 mm.
+    and warns when the RMS exceeds 10 mm. An existing OUTPUT is replaced only when it is a
+    calibration file (or with --overwrite); the pairs file never.
 
     Example:
 
@@ -63,7 +76,10 @@ def calibrate_command(
     except CalibrationError as e:
         raise fail(f"{pairs}: {e}") from None
     try:
-        write_json_atomic(output, result.to_json())
+        write_output_file(output, json.dumps(result.to_json(), indent=2) + "\n", "calibrate", overwrite=overwrite,
+                          inputs=(pairs,), is_own=is_calibration_file)
+    except OutputRefused as e:
+        raise fail(str(e)) from None
     except OSError as e:
         raise fail(f"cannot write {output}: {e.strerror or e}") from None
 

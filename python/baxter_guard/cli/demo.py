@@ -9,8 +9,10 @@ import typer
 from rich.table import Table
 
 from baxter_guard.cli.app import app, console, fail
+from baxter_guard.cli.overwrite import OverwriteOption
 from baxter_guard.cli.simulate import frame_progress
 from baxter_guard.config import ConfigError, load_config
+from baxter_guard.outputs import OutputDirectory, OutputRefused, check_output
 from baxter_guard.robot import RobotFilesError
 
 
@@ -41,13 +43,15 @@ def demo(
     output: Annotated[Path, typer.Option("--output", "-o", help="Folder for summary.json, plots, animations and config.")] = Path("demo-output"),
     scenarios: Annotated[Optional[list[str]], typer.Option("--scenario", "-s", help="Scenario to run (repeatable; default: all).")] = None,
     config: Annotated[Optional[Path], typer.Option("--config", "-c", help="TOML or YAML configuration file.")] = None,
+    overwrite: OverwriteOption = False,
 ) -> None:
     """Run the closed-loop avoidance scenarios on the simulator: a hand rushing at the left arm, one
     passing by, one coming and leaving, the rush seen by the previous method, a hand rushing at
     each arm at once, and a ball thrown past the left arm.
 
     Prints a status line per simulated second and writes OUT/summary.json, OUT/<scenario>.png,
-    OUT/<scenario>.gif and OUT/config.toml.
+    OUT/<scenario>.gif and OUT/config.toml; OUT appears when every scenario is done, replacing an
+    earlier demo's OUT (anything else only with --overwrite).
 
     Example: baxter-guard demo -o demo-output
     """
@@ -55,8 +59,9 @@ def demo(
     from baxter_guard.demo import run_demo
 
     try:
+        check_output(output, "demo", overwrite=overwrite, inputs=(config,))
         effective = load_config(config)
-    except ConfigError as e:
+    except (OutputRefused, ConfigError) as e:
         raise fail(str(e)) from None
     with frame_progress() as bar:
         tasks: dict[str, int] = {}
@@ -73,8 +78,9 @@ def demo(
                                       f"EE error {1000 * step.ee_error[arm]:.1f} mm, avoiding: {step.avoiding[arm]}")
 
         try:
-            summary = run_demo(effective, output, scenarios, on_start, on_step)
-        except (RobotFilesError, ValueError) as e:
+            with OutputDirectory(output, "demo", overwrite=overwrite, inputs=(config,)) as stage:
+                summary = run_demo(effective, stage.path, scenarios, on_start, on_step)
+        except (RobotFilesError, ValueError, OutputRefused) as e:
             raise fail(str(e)) from None
     console.print(summary_table(summary))
     console.print(f"outputs written to [bold]{output.resolve()}[/]")

@@ -9,8 +9,10 @@ import typer
 from rich.table import Table
 
 from baxter_guard.cli.app import app, console, fail
+from baxter_guard.cli.overwrite import OverwriteOption
 from baxter_guard.cli.simulate import frame_progress
 from baxter_guard.config import ConfigError, load_config
+from baxter_guard.outputs import OutputDirectory, OutputRefused, check_output
 
 
 def _percent(value: float | None) -> str:
@@ -55,13 +57,15 @@ def evaluate_command(
     kinect_data: Annotated[Optional[Path], typer.Option(help="Folder of real Kinect v1 recordings for the composited scenes (default: $BAXTER_GUARD_KINECT_DATA; without it those scenes are left out).")] = None,
     recordings: Annotated[Optional[Path], typer.Option(help="Use the recordings in this folder (one sub-folder per scene) instead of simulating.")] = None,
     config: Annotated[Optional[Path], typer.Option("--config", "-c", help="TOML or YAML configuration.")] = None,
+    overwrite: OverwriteOption = False,
 ) -> None:
     """Score every method (the guard method, the paper's with the quantile radius and exactly as
     printed, the previous method with the same and a doubled ROI, and the guard method with each of
     its rules switched off) on the scenes; print the Table 1 analogue and a per-scene table; write
     OUT/results.json and OUT/figures/*.png.
 
-    Simulated recordings are kept in OUT/recordings/<scene> for replay.
+    Simulated recordings are kept in OUT/recordings/<scene> for replay. OUT appears when every
+    scene is scored, replacing an earlier evaluation's OUT (anything else only with --overwrite).
 
     Example:
 
@@ -76,9 +80,11 @@ def evaluate_command(
     from baxter_guard.sim.real_depth import KINECT_DATA_ENV
     from baxter_guard.sim.scenes import SCENES
 
+    inputs = (config, kinect_data, recordings)
     try:
+        check_output(output, "evaluate", overwrite=overwrite, inputs=inputs)
         effective = load_config(config)
-    except ConfigError as e:
+    except (OutputRefused, ConfigError) as e:
         raise fail(str(e)) from None
     if kinect_data is not None:
         if not kinect_data.is_dir():
@@ -98,22 +104,24 @@ def evaluate_command(
     unknown = [m for m in chosen_methods if m not in METHODS]
     if unknown:
         raise fail(f"unknown method(s) {', '.join(unknown)}; known methods: {', '.join(METHODS)}")
+    if recordings is not None:
+        missing = [str(recordings / s) for s in chosen if not (recordings / s / "meta.json").is_file()]
+        if missing:
+            raise fail(f"no recording at {', '.join(missing)}")
     try:
-        if recordings is None:
-            found = _simulate_all(chosen, output / "recordings", effective, frames, seed)
-        else:
-            found = {s: recordings / s for s in chosen}
-            missing = [str(p) for p in found.values() if not (p / "meta.json").is_file()]
-            if missing:
-                raise fail(f"no recording at {', '.join(missing)}")
-        with frame_progress() as bar:
-            from baxter_guard.recording import Recording
+        with OutputDirectory(output, "evaluate", overwrite=overwrite, inputs=inputs) as stage:
+            if recordings is None:
+                found = _simulate_all(chosen, stage.path / "recordings", effective, frames, seed)
+            else:
+                found = {s: recordings / s for s in chosen}
+            with frame_progress() as bar:
+                from baxter_guard.recording import Recording
 
-            tasks = {s: bar.add_task(f"{s} x {len(chosen_methods)} methods", total=len(Recording.open(p)) * len(chosen_methods))
-                     for s, p in found.items()}
-            results = evaluate_recordings(found, effective, output, tuple(chosen_methods),
-                                          progress=lambda s: bar.advance(tasks[s]))
-    except (RecordingError, ValueError, FileNotFoundError) as e:
+                tasks = {s: bar.add_task(f"{s} x {len(chosen_methods)} methods", total=len(Recording.open(p)) * len(chosen_methods))
+                         for s, p in found.items()}
+                results = evaluate_recordings(found, effective, stage.path, tuple(chosen_methods),
+                                              progress=lambda s: bar.advance(tasks[s]))
+    except (RecordingError, ValueError, FileNotFoundError, OutputRefused) as e:
         raise fail(str(e)) from None
     console.print(results_table(results))
     console.print(scenes_table(results, [m for m in MAIN_METHODS if m in chosen_methods] or chosen_methods[:3]))

@@ -11,8 +11,10 @@ from typing import Annotated
 import typer
 
 from baxter_guard.cli.app import app, fail
+from baxter_guard.cli.overwrite import OverwriteOption
 from baxter_guard.cli.live import (SOURCE_HELP, DeviceIndexOption, FreenectDepthName, FreenectDepthOption, FrameSourceName,
                                    connect_live, load_live_setup)
+from baxter_guard.outputs import OutputRefused, check_output
 
 log = logging.getLogger("baxter_guard.record")
 
@@ -37,7 +39,8 @@ def wait_for_joint_states(bridge, stopping: list, report_every_s: float = 5.0) -
 
 @app.command("record")
 def record_command(
-    output: Annotated[Path, typer.Option("--output", "-o", help="Recording directory to write (must not exist).")],
+    output: Annotated[Path, typer.Option("--output", "-o", help="Recording directory to write (an existing one, "
+                                         "other than an empty folder, only with --overwrite).")],
     config: Annotated[Path, typer.Option("--config", "-c", help="TOML or YAML configuration file.")] = None,
     source: Annotated[FrameSourceName, typer.Option(help=SOURCE_HELP)] = FrameSourceName.openni2,
     depth_topic: Annotated[str, typer.Option(help="sensor_msgs/Image topic for --source ros.")] = "/camera/depth/image_raw",
@@ -48,6 +51,7 @@ def record_command(
     frames: Annotated[int, typer.Option("--frames", "-n", min=1, help="Stop after this many frames (default: at SIGINT).")] = None,
     json_logs: Annotated[bool, typer.Option("--json-logs", help="Log JSON lines instead of text.")] = False,
     ignore_joint: Annotated[list[str], typer.Option(help="A joint-state name to ignore (repeatable).")] = None,
+    overwrite: OverwriteOption = False,
 ) -> None:
     """Record depth frames with their matched joint states until SIGINT/SIGTERM (or --frames);
     the recording appears at OUTPUT, complete, when recording stops.
@@ -61,6 +65,10 @@ def record_command(
     from baxter_guard import _core
     from baxter_guard.recording import RecordingMeta, RecordingWriter
 
+    try:
+        check_output(output, "record", overwrite=overwrite, inputs=(config, calibration))
+    except OutputRefused as e:
+        raise fail(str(e)) from None
     effective, robot, T_camera_base, device = load_live_setup(config, calibration, source, uri, device_index, freenect_depth)
     camera = effective.camera
     meta = RecordingMeta(width=camera.width, height=camera.height, fx=camera.fx, fy=camera.fy, cx=camera.cx, cy=camera.cy,
@@ -74,7 +82,7 @@ def record_command(
         if not wait_for_joint_states(bridge, stopping):
             raise fail("stopped before the first joint state arrived: nothing recorded", code=1)
         live.start()
-        with RecordingWriter(output, meta) as writer:
+        with RecordingWriter(output, meta, overwrite=overwrite, command="record") as writer:
             while not stopping and (frames is None or len(writer) < frames):
                 frame = live.next(0.2)
                 if frame is not None:

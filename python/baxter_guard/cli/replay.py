@@ -11,7 +11,9 @@ from rich.markup import escape
 from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeRemainingColumn
 
 from baxter_guard.cli.app import app, console, fail
+from baxter_guard.cli.overwrite import OverwriteOption
 from baxter_guard.config import ConfigError, load_config
+from baxter_guard.outputs import OutputRefused, check_output
 from baxter_guard.replay import METHODS
 from baxter_guard.robot import RobotFilesError
 
@@ -23,13 +25,14 @@ def replay_command(
     recording: Annotated[Path, typer.Argument(help="Recording directory (meta.json, frames.jsonl, depth/).",
                                               metavar="DIR", show_default=False)],
     output: Annotated[Path, typer.Option("--output", "-o", help="Output directory to write (replaces an earlier "
-                                         "replay's output; any other existing directory is refused).",
+                                         "replay's output; anything else there is refused without --overwrite).",
                                          metavar="OUT", show_default=False)],
     method: Annotated[ReplayMethod, typer.Option(
         help="; ".join(f"{name}: {description}" for name, (description, _) in METHODS.items()) + ".")
     ] = ReplayMethod["guard"],
     labels: Annotated[bool, typer.Option("--labels", help="Also write labels/NNNNNN.png (uint8 label codes).")] = False,
     config: Annotated[Path, typer.Option("--config", "-c", help="TOML or YAML configuration file.")] = None,
+    overwrite: OverwriteOption = False,
 ) -> None:
     """Replay a recording through the guard: OUT/results.jsonl (per frame and arm: distance, raw
     distance, collision points in the base frame, stage timings), OUT/config.toml and, with
@@ -42,15 +45,17 @@ def replay_command(
     from baxter_guard.replay import replay
 
     try:
+        check_output(output, "replay", overwrite=overwrite, inputs=(recording, config))
         effective = load_config(config)
-    except ConfigError as e:
+    except (OutputRefused, ConfigError) as e:
         raise fail(str(e)) from None
     columns = (TextColumn("replaying"), BarColumn(), MofNCompleteColumn(), TimeRemainingColumn())
     try:
         with Progress(*columns, console=console, transient=True, disable=not console.is_terminal) as bar:
             task = bar.add_task("replay", total=None)
             summary = replay(recording, output, effective, method=method.value, labels=labels,
-                             progress=lambda done, total: bar.update(task, completed=done, total=total))
+                             progress=lambda done, total: bar.update(task, completed=done, total=total),
+                             overwrite=overwrite)
     except (ValueError, RobotFilesError, FileExistsError) as e:  # RecordingError and ConfigError are ValueErrors
         raise fail(str(e)) from None
     except OSError as e:

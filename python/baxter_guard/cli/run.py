@@ -9,8 +9,10 @@ from typing import Annotated
 import typer
 
 from baxter_guard.cli.app import app, fail
+from baxter_guard.cli.overwrite import OverwriteOption
 from baxter_guard.cli.live import (SOURCE_HELP, DeviceIndexOption, FreenectDepthName, FreenectDepthOption, FrameSourceName,
                                    connect_live, load_live_setup)
+from baxter_guard.outputs import OutputRefused, check_output, claim_directory
 
 
 @app.command("run")
@@ -25,13 +27,15 @@ def run_command(
     calibration: Annotated[Path, typer.Option(help="T_camera_base from `baxter-guard calibrate`.")] = Path("calibration.json"),
     command: Annotated[bool, typer.Option("--command", help="Send the avoidance joint velocities to "
                                           "/robot/limb/<arm>/joint_command (off by default).")] = False,
-    output: Annotated[Path, typer.Option("--output", "-o", help="Append per-frame results to DIR/results.jsonl.",
-                                         metavar="DIR")] = None,
+    output: Annotated[Path, typer.Option("--output", "-o", help="Append per-frame results to DIR/results.jsonl "
+                                         "(DIR/config.toml: the effective configuration); a DIR holding other files "
+                                         "only with --overwrite.", metavar="DIR")] = None,
     json_logs: Annotated[bool, typer.Option("--json-logs", help="Log JSON lines instead of text.")] = False,
     ignore_joint: Annotated[list[str], typer.Option(help="A joint-state name to ignore (repeatable); the URDF's "
                                                     "fixed joints are ignored anyway.")] = None,
     metrics_interval: Annotated[float, typer.Option(help="Seconds between metrics lines.", min=0.05)] = 1.0,
     rate: Annotated[float, typer.Option(help="Frame rate the controllers integrate at, Hz.", min=1.0)] = 30.0,
+    overwrite: OverwriteOption = False,
 ) -> None:
     """Run the guard on live inputs until SIGINT/SIGTERM: per arm distance, collision points,
     sphere markers and obstacle points under /baxter_guard/, a stale flag from the watchdog (joint
@@ -47,7 +51,14 @@ def run_command(
     from baxter_guard.control.arms import arm_controllers
     from baxter_guard.daemon.loop import Daemon
     from baxter_guard.guard import Guard
+    from baxter_guard.replay import CONFIG_FILE, RESULTS_FILE
 
+    inputs = (config, calibration)
+    if output is not None:
+        try:
+            check_output(output, "run", overwrite=overwrite, inputs=inputs)
+        except OutputRefused as e:
+            raise fail(str(e)) from None
     effective, robot, T_camera_base, device = load_live_setup(config, calibration, source, uri, device_index, freenect_depth)
     try:
         guard = Guard(effective, robot, T_camera_base=T_camera_base)
@@ -58,8 +69,10 @@ def run_command(
     bridge, frames = connect_live(effective, robot, source, depth_topic, device, ignore_joint, json_logs, command, arm_joints)
     daemon = Daemon(effective, bridge, guard, controllers, frames, command, output, metrics_interval_s=metrics_interval)
     try:
+        if output is not None:
+            claim_directory(output, "run", (CONFIG_FILE, RESULTS_FILE), overwrite=overwrite, inputs=inputs)
         daemon.run()
-    except _core.DeviceError as e:
+    except (_core.DeviceError, OutputRefused) as e:
         raise fail(str(e)) from None
     except OSError as e:
         raise fail(f"{e.filename or output}: {e.strerror or e}") from None

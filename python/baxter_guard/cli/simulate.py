@@ -12,7 +12,9 @@ from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, T
 from rich.table import Table
 
 from baxter_guard.cli.app import app, console, fail
+from baxter_guard.cli.overwrite import OverwriteOption
 from baxter_guard.config import ConfigError, load_config
+from baxter_guard.outputs import OutputRefused, check_output
 
 
 def scene_table() -> Table:
@@ -40,7 +42,7 @@ def simulate_command(
     seed: Annotated[int, typer.Option(help="Seed of the scene's free parameters and, apart, of the sensor noise.")] = 0,
     nominal: Annotated[bool, typer.Option("--nominal", help="The scene's nominal free parameters (the seed draws only the noise).")] = False,
     ideal: Annotated[bool, typer.Option("--ideal", help="No noise, quantisation, shadows or holes.")] = False,
-    overwrite: Annotated[bool, typer.Option("--overwrite", help="Replace an existing recording.")] = False,
+    overwrite: OverwriteOption = False,
     list_scenes: Annotated[bool, typer.Option("--list", help="List the scenes and exit.")] = False,
     config: Annotated[Optional[Path], typer.Option("--config", "-c", help="TOML or YAML configuration (camera, robot).")] = None,
 ) -> None:
@@ -52,6 +54,7 @@ def simulate_command(
 
     The seed places the scene (gaps, directions, timing within each scene's ranges; --nominal keeps
     them nominal) and, independently, draws the noise; both are in the recording's scene.json.
+    An existing DIR (other than an empty folder) is replaced only with --overwrite.
     """
     if list_scenes:
         console.print(scene_table())
@@ -68,8 +71,9 @@ def simulate_command(
     if scene not in SCENES:
         raise fail(f"unknown scene '{scene}'; known scenes: {', '.join(SCENES)}")
     try:
+        check_output(output, "simulate", overwrite=overwrite, inputs=(config,))
         effective = load_config(config)
-    except ConfigError as e:
+    except (OutputRefused, ConfigError) as e:
         raise fail(str(e)) from None
     robot = load_robot(effective.robot, effective.skeleton.spacing_m)
     with console.status("loading the robot meshes ..."):

@@ -13,6 +13,17 @@ import typer
 
 from baxter_guard.cli.app import app, console, fail
 from baxter_guard.cli.live import SOURCE_HELP, FrameSourceName
+from baxter_guard.cli.overwrite import OverwriteOption
+
+
+def is_unit_file(path: Path) -> bool:
+    """Whether `path` holds a unit `systemd-unit` wrote (its Description line)."""
+    from baxter_guard.daemon.unit import DESCRIPTION
+
+    try:
+        return f"Description={DESCRIPTION}" in path.read_text(encoding="utf-8").splitlines()
+    except (OSError, ValueError):  # ValueError: not UTF-8
+        return False
 
 
 @app.command("systemd-unit")
@@ -24,18 +35,20 @@ def systemd_unit_command(
     output: Annotated[Path, typer.Option("--output", "-o", help="Write the unit here (default: print it).")] = None,
     results: Annotated[Path, typer.Option(help="The service's --output DIR for results.jsonl.")] = None,
     user: Annotated[str, typer.Option(help="User the service runs as (default: you).")] = None,
+    overwrite: OverwriteOption = False,
 ) -> None:
     """Print (or write) a systemd unit that runs `baxter-guard run` with this installation, the given
     files (as absolute paths) and your ROS_MASTER_URI/ROS_IP/ROS_HOSTNAME; it restarts after a
     failure and stops with SIGTERM. Install it with `sudo cp baxter-guard.service /etc/systemd/system/`
-    and `sudo systemctl enable --now baxter-guard`.
+    and `sudo systemctl enable --now baxter-guard`. An existing --output is replaced only when it
+    is a unit this command wrote (or with --overwrite).
 
     Example:
 
         baxter-guard systemd-unit --config guard.toml --calibration calibration.json --source freenect -o baxter-guard.service
     """
-    from baxter_guard.atomic import write_text_atomic
     from baxter_guard.daemon.unit import systemd_unit
+    from baxter_guard.outputs import OutputRefused, write_output_file
 
     for what, path in (("configuration", config), ("calibration", calibration)):
         if not path.is_file():
@@ -54,6 +67,12 @@ def systemd_unit_command(
     if output is None:
         console.print(text, end="", highlight=False, markup=False, soft_wrap=True)
         return
-    write_text_atomic(output, text)
+    try:
+        write_output_file(output, text, "systemd-unit", overwrite=overwrite, inputs=(config, calibration),
+                          is_own=is_unit_file)
+    except OutputRefused as e:
+        raise fail(str(e)) from None
+    except OSError as e:
+        raise fail(f"cannot write {output}: {e.strerror or e}") from None
     console.print(f"wrote {output}: install it with `sudo cp {output} /etc/systemd/system/ && "
                   f"sudo systemctl enable --now {output.stem}`", highlight=False, markup=False)

@@ -8,6 +8,7 @@ from collections.abc import Mapping, Sequence
 from pathlib import Path
 
 ROS_VARIABLES = ("ROS_MASTER_URI", "ROS_IP", "ROS_HOSTNAME", "ROS_HOME", "ROS_LOG_DIR")
+DESCRIPTION = "baxter_guard: robot self-identification and collision prediction (baxter-guard run)"
 
 
 def systemd_quote(value: str, expands_variables: bool = True) -> str:
@@ -29,7 +30,7 @@ def systemd_unit(executable: Path, run_args: Sequence[str], user: str, working_d
     command = " ".join(systemd_quote(a) for a in [str(executable), "run", *run_args])
     lines = [
         "[Unit]",
-        "Description=baxter_guard: robot self-identification and collision prediction (baxter-guard run)",
+        f"Description={DESCRIPTION}",
         "Wants=network-online.target",
         "After=network-online.target",
         "",

@@ -39,7 +39,8 @@ def simulate(world: World, scene_name: str, out_dir: Path, camera: CameraConfig,
              seed: int = 0, kinect: KinectModel | None = None, overwrite: bool = False,
              progress: Callable[[int, int], None] | None = None, nominal: bool = False) -> Path:
     """Render `frames` frames (the scene's default when None) of `scene_name` at 30 Hz into the
-    recording `out_dir`, written atomically, with the scene's description in `out_dir`/scene.json.
+    recording `out_dir`, written atomically, with the scene's description in `out_dir`/scene.json;
+    an existing `out_dir` other than an empty one is replaced only with `overwrite` (`outputs`).
     `seed` draws the scene's free parameters (unless `nominal`) and, independently, the sensor
     noise. `progress(done, total)` is called after each frame."""
     if camera.depth_unit_m != 0.001:
@@ -51,7 +52,7 @@ def simulate(world: World, scene_name: str, out_dir: Path, camera: CameraConfig,
     kinect = kinect or KinectModel()
     rng = np.random.default_rng([seed, 1])  # the noise: a stream apart from the scene's
     meta = recording_meta(world, camera, scene.T_camera_base_recorded)
-    with RecordingWriter(out_dir, meta, overwrite=overwrite) as writer:
+    with RecordingWriter(out_dir, meta, overwrite=overwrite, command="simulate") as writer:
         for i in range(n):
             state = scene.state(i / (n - 1) if n > 1 else 1.0)
             frame = scene.render(state, camera, kinect, rng)
@@ -59,5 +60,5 @@ def simulate(world: World, scene_name: str, out_dir: Path, camera: CameraConfig,
                        truth_arms={name: truth.to_json() for name, truth in frame.truth_arms.items()})
             if progress:
                 progress(i + 1, n)
-    write_json_atomic(Path(out_dir) / SCENE_FILE, scene_description(scene, seed, nominal))
+        write_json_atomic(writer.staging / SCENE_FILE, scene_description(scene, seed, nominal))
     return Path(out_dir)
