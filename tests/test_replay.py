@@ -124,13 +124,19 @@ def test_method_config():
     large = method_config(CONFIG, "previous-large")
     assert large.method.name == "previous" and large.roi.radius_m == 2 * CONFIG.roi.radius_m
     assert CONFIG.method.name == "guard" and CONFIG.roi.radius_m == 0.4  # not modified in place
-    # Each ablation row is the guard method with exactly one rule switched off.
+    # Each ablation row is the guard method with exactly one rule switched off: a flag set false,
+    # or the seeding frame's k-means capped like every other frame.
     default = CONFIG.model_dump()
     for name in (m for m in METHODS if m.startswith("guard-")):
         changed = method_config(CONFIG, name).model_dump()
         switched = [(section, key) for section in default for key in default[section]
                     if default[section][key] != changed[section][key]]
-        assert len(switched) == 1 and changed[switched[0][0]][switched[0][1]] is False, name
+        assert len(switched) == 1, name
+        section, key = switched[0]
+        if (section, key) == ("superpixels", "seed_iterations"):
+            assert changed[section][key] == CONFIG.superpixels.max_iterations, name
+        else:
+            assert changed[section][key] is False, name
     with pytest.raises(ValueError, match="unknown method 'newest'"):
         method_config(CONFIG, "newest")
 

@@ -99,3 +99,14 @@ def test_skeleton_definition_errors_name_the_entry(test_robot, tmp_path, edit, m
         SkeletonModel(test_robot.kinematics, load_skeleton_spec(path))
     if isinstance(error.value, SkeletonError):
         assert "bad_skeleton.yaml" in str(error.value)
+
+
+def test_end_effector_axes_are_the_gripper_frames_z_in_the_camera_frame(baxter):
+    q = baxter_ready(baxter.joint_names)
+    q[baxter.joint_names.index("right_w1")] += 0.4
+    T_camera_base = default_T_camera_base()
+    s = baxter.skeleton.core.compute(baxter.kinematics.core, q, T_camera_base)
+    for row, frame in enumerate(("left_gripper", "right_gripper")):
+        T_base_gripper = baxter.kinematics.frame_pose(frame, q)
+        np.testing.assert_allclose(s.end_effector_axes_camera[row], T_camera_base[:3, :3] @ T_base_gripper[:3, 2],
+                                   atol=1e-12)

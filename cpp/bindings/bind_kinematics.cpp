@@ -98,6 +98,9 @@ void bindKinematics(py::module_& m) {
                              [](const Skeleton& s) { return asInt64(s.segment_movable).attr("astype")("bool"); })
       .def_property_readonly("points_camera", [](const Skeleton& s) { return rows(s.points_camera); })
       .def_property_readonly("point_segment", [](const Skeleton& s) { return asInt64(s.point_segment); })
+      .def_property_readonly("end_effector_axes_camera",
+                             [](const Skeleton& s) { return Eigen::Matrix<double, 2, 3>(s.end_effector_axes_camera.transpose()); },
+                             "(2, 3): the z (approach) axis of each end-effector frame, left then right, camera frame")
       .def_property_readonly("end_effectors_camera",
                              [](const Skeleton& s) { return Eigen::Matrix<double, 2, 3>(s.end_effectors_camera.transpose()); });
 

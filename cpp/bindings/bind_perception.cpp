@@ -67,6 +67,7 @@ void bindPerception(py::module_& m) {
       .def_readwrite("occlusion_prior", &PipelineConfig::occlusion_prior)
       .def_readwrite("conservative_distance", &PipelineConfig::conservative_distance)
       .def_readwrite("contact_object", &PipelineConfig::contact_object)
+      .def_readwrite("object_beyond_tool", &PipelineConfig::object_beyond_tool)
       .def_readwrite("envelope_quantile", &PipelineConfig::envelope_quantile)
       .def_readwrite("seed_spheres", &PipelineConfig::seed_spheres)
       .def_readwrite("kmeans_seed_iterations", &PipelineConfig::kmeans_seed_iterations)

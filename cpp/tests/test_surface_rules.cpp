@@ -116,6 +116,38 @@ TEST(SurfaceRules, APointInsideAnotherLearnedSphereIsNotReleased) {
   EXPECT_EQ(labels.robot, (std::vector<std::uint8_t>{0, 0}));  // its nearest sphere alone releases it
 }
 
+TEST(SurfaceRules, WhatLiesBeyondTheEndEffectorAlongItsApproachAxisIsTheHeldObject) {
+  // The right end-effector at (0, 0, 2) approaching along +x; x_0 on the right arm's last segment
+  // (segment 1), x_1 on another segment (0). Margin at z = 2 m: 3 sigma_z(2) ~ 0.018 m.
+  Skeleton skeleton;
+  skeleton.point_segment = {1, 0};
+  skeleton.end_effectors_camera.col(0) = Eigen::Vector3d(5, 5, 5);
+  skeleton.end_effectors_camera.col(1) = Eigen::Vector3d(0, 0, 2);
+  skeleton.end_effector_axes_camera.col(0) = Eigen::Vector3d::UnitZ();
+  skeleton.end_effector_axes_camera.col(1) = Eigen::Vector3d::UnitX();
+  ArmLinks links;
+  links.end_segment = {-1, 1};
+  RoiPoints p;
+  addPoint(p, -0.03f, 0.03f, 2, 0, 0.04f, 0.04f);  // behind the tool: stays robot
+  addPoint(p, 0.01f, 0.03f, 2, 0, 0.03f, 0.03f);   // beyond it, but within the noise margin: robot
+  addPoint(p, 0.04f, 0.0f, 2, 0, 0.04f, 0.04f);    // beyond: the held object (4 cm from the tool)
+  addPoint(p, 0.09f, 0.0f, 2, 0, 0.09f, 0.09f);    // beyond, same superpixel: the object too
+  addPoint(p, 0.04f, 0.0f, 2, 1, 0.04f, 0.04f);    // beyond, but nearest another segment: untouched
+  addPoint(p, 0.12f, 0.0f, 2, 0, 0.12f, 0.12f);    // beyond, in a superpixel 12 cm away: a candidate
+  const std::vector<std::int32_t> cluster = {0, 0, 0, 0, 0, 1};
+  const std::vector<std::int8_t> superpixels = {kRobot, kRobot};
+  PointLabels labels;
+  labels.label.assign(6, kRobot);
+  labels.arms.assign(6, 0);
+  labels.robot.assign(6, 1);
+  labels.model.assign(6, 1);
+  SurfaceBuffers buffers;
+  holdBeyondTool(p, cluster, superpixels, skeleton, links, DepthNoise{}, 0.06, buffers, labels);
+  EXPECT_EQ(labels.robot, (std::vector<std::uint8_t>{1, 1, 0, 0, 1, 0}));
+  EXPECT_EQ(labels.model, (std::vector<std::uint8_t>{1, 1, 0, 0, 1, 0}));
+  EXPECT_EQ(labels.label, (std::vector<std::uint8_t>{kRobot, kRobot, kObject, kObject, kRobot, kOther}));
+}
+
 TEST(SurfaceRules, ObstaclesAreSuperpixelsWithEnoughPointsNearTheSphereSurface) {
   // One sphere of the left arm at the origin, radius 0.1: a point at 0.39 m is 0.29 < d_obs = 0.3 from its surface.
   RoiPoints p;

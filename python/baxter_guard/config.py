@@ -143,6 +143,10 @@ class ObstacleConfig(_Section):
     object_contact: bool = Field(
         True, description="guard method: the object to operate (eq. 11) must also have a point within "
         "object_contact_m of the end-effector")
+    object_beyond_tool: bool = Field(
+        True, description="guard method: robot points on an arm's last segment that lie beyond its end-effector frame "
+        "along the frame's approach (z) axis by more than the noise margin are not robot: the object held in the "
+        "gripper when within object_contact_m of the end-effector, candidates otherwise")
     object_contact_m: float = Field(0.06, gt=0, le=1.0, description="guard method: see object_contact")
 
 

@@ -48,6 +48,7 @@ def core_config(config: GuardConfig) -> _core.PipelineConfig:
     c.occlusion_prior = config.sphere_model.occlusion_prior
     c.conservative_distance = config.collision.conservative
     c.contact_object = config.obstacles.object_contact
+    c.object_beyond_tool = config.obstacles.object_beyond_tool
     c.envelope_quantile = config.self_identification.envelope_quantile
     c.seed_spheres = config.sphere_model.seed_first_update
     c.jump_reset_m = config.collision.jump_reset_m

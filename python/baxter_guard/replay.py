@@ -49,6 +49,8 @@ METHODS: dict[str, tuple[str, dict[str, dict]]] = {
                          {"method": {"name": "guard"}, "superpixels": {"seed_iterations": 10}}),
     "guard-nearest-envelope": ("guard, robot points released by their nearest sphere's envelope alone",
                                {"method": {"name": "guard"}, "self_identification": {"release_outside_union": False}}),
+    "guard-object-absorbed": ("guard, what a robot superpixel absorbs beyond the end-effector stays robot",
+                              {"method": {"name": "guard"}, "obstacles": {"object_beyond_tool": False}}),
     "guard-uncarved": ("guard, spheres measured without free-space carving",
                        {"method": {"name": "guard"}, "collision": {"carve_free_space": False}}),
     "guard-filtered-distance": ("guard, the filtered pair of eq. 13 alone is reported",

@@ -92,7 +92,11 @@ void SkeletonModel::compute(const std::vector<Eigen::Isometry3d>& T_base_frame, 
     }
   }
 
-  for (int arm = 0; arm < 2; ++arm) out.end_effectors_camera.col(arm) = place(end_effectors_[arm], T_base_frame, T_camera_base);
+  for (int arm = 0; arm < 2; ++arm) {
+    out.end_effectors_camera.col(arm) = place(end_effectors_[arm], T_base_frame, T_camera_base);
+    const Eigen::Isometry3d& T_base_ee = T_base_frame[static_cast<std::size_t>(end_effectors_[arm].frame)];
+    out.end_effector_axes_camera.col(arm) = T_camera_base.linear() * T_base_ee.linear() * Eigen::Vector3d::UnitZ();
+  }
 }
 
 }  // namespace baxter_guard

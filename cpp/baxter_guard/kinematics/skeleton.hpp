@@ -50,6 +50,7 @@ struct Skeleton {
   Eigen::Matrix3Xd points_camera;          // interpolation points x_k (eq. 5)
   std::vector<std::int32_t> point_segment; // segment of each x_k
   Eigen::Matrix<double, 3, 2> end_effectors_camera;  // columns: left, right
+  Eigen::Matrix<double, 3, 2> end_effector_axes_camera;  // the end-effector frames' z (approach) axes, unit
 };
 
 /// Resolves a SkeletonDefinition against a RobotModel once, then computes skeletons per frame.

@@ -17,6 +17,14 @@ void ArmLinks::build(const Skeleton& skeleton) {
     if (arm < 0 || !skeleton.segment_movable[s]) continue;
     segments[arm].push_back(static_cast<std::int32_t>(s));
   }
+  for (int arm = 0; arm < 2; ++arm) {
+    end_segment[arm] = -1;
+    double nearest = std::numeric_limits<double>::infinity();
+    for (const std::int32_t s : segments[arm]) {
+      const double d = (skeleton.segment_end_camera.col(s) - skeleton.end_effectors_camera.col(arm)).norm();
+      if (d < nearest) nearest = d, end_segment[arm] = s;
+    }
+  }
   for (std::size_t k = 0; k < skeleton.point_segment.size(); ++k) {
     const int s = skeleton.point_segment[k];
     const int arm = skeleton.segment_arm[s] - 1;

@@ -15,6 +15,7 @@ namespace baxter_guard {
 struct ArmLinks {
   std::array<std::vector<std::int32_t>, 2> segments;  // [0] left, [1] right
   std::array<std::vector<std::int32_t>, 2> spheres;
+  std::array<std::int32_t, 2> end_segment = {-1, -1};  // the movable segment ending nearest the end-effector
   void build(const Skeleton& skeleton);
 };
 

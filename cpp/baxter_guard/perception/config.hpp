@@ -47,6 +47,7 @@ struct PipelineConfig {
   bool occlusion_prior = true;        // spheres never seen take their segment's radius
   bool conservative_distance = true;  // report the nearer of the raw and the filtered pair (eq. 13)
   bool contact_object = true;         // the object to operate must touch the gripper (eq. 11)
+  bool object_beyond_tool = true;     // robot points beyond the end-effector along its approach axis are the object
   bool carve_free_space = true;       // spheres carved where the camera sees through them (eq. 13)
   bool seed_spheres = true;           // a sphere's first update sets its radius (no filtering from 0)
   double envelope_quantile = 1.0;     // R_k: this quantile of |p - x_k| bounds the robot's points

@@ -82,9 +82,13 @@ void Pipeline::process(const std::uint16_t* depth, const Eigen::VectorXd& q, dou
     const SphereView view{&skeleton_.points_camera, &spheres_.radii(), &spheres_.envelopes(), &spheres_.updates(),
                           config_.sphere_learned_updates};
     if (guard) {
-      // Robot points against the model learned so far, then the object held to contact (eq. 9, 11).
+      // Robot points against the model learned so far, then the object held beyond the tool and to
+      // contact (eq. 9, 11).
       refineRobot(roi_, cluster_, out.superpixel_labels, view, noise_, config_.refine_robot,
                   config_.release_outside_union, point_labels_);
+      if (config_.object_beyond_tool)
+        holdBeyondTool(roi_, cluster_, out.superpixel_labels, skeleton_, links_, noise_, config_.object_contact_m,
+                       surface_buffers_, point_labels_);
       if (config_.contact_object)
         requireObjectContact(roi_, cluster_, skeleton_.end_effectors_camera, config_.object_contact_m,
                              out.superpixel_labels, surface_buffers_, point_labels_);

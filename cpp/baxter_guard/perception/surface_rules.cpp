@@ -57,6 +57,37 @@ void refineRobot(const RoiPoints& points, const std::vector<std::int32_t>& clust
   }
 }
 
+void holdBeyondTool(const RoiPoints& points, const std::vector<std::int32_t>& cluster,
+                    const std::vector<std::int8_t>& superpixel_labels, const Skeleton& skeleton,
+                    const ArmLinks& links, const DepthNoise& noise, double contact_m, SurfaceBuffers& buffers,
+                    PointLabels& out) {
+  const std::size_t n = points.size(), k = superpixel_labels.size();
+  std::vector<std::int8_t>& beyond = buffers.beyond;
+  std::vector<float>& nearest2 = buffers.beyond_nearest2;
+  beyond.assign(n, 0);
+  nearest2.assign(2 * k, std::numeric_limits<float>::infinity());
+  const Eigen::Matrix<float, 3, 2> ee = skeleton.end_effectors_camera.cast<float>();
+  const Eigen::Matrix<float, 3, 2> axis = skeleton.end_effector_axes_camera.cast<float>();
+  for (std::size_t i = 0; i < n; ++i) {
+    if (!out.robot[i] && superpixel_labels[cluster[i]] != kRobot) continue;
+    const std::int32_t segment = skeleton.point_segment[static_cast<std::size_t>(points.nearest_point[i])];
+    const int arm = segment == links.end_segment[0] ? 0 : segment == links.end_segment[1] ? 1 : -1;
+    if (arm < 0) continue;
+    const Eigen::Vector3f d(points.x[i] - ee(0, arm), points.y[i] - ee(1, arm), points.z[i] - ee(2, arm));
+    if (d.dot(axis.col(arm)) <= noise.margin(points.z[i])) continue;
+    beyond[i] = static_cast<std::int8_t>(arm + 1);
+    out.robot[i] = out.model[i] = 0;
+    out.label[i] = kOther;
+    out.arms[i] = 0;
+    float& nearest = nearest2[2 * static_cast<std::size_t>(cluster[i]) + static_cast<std::size_t>(arm)];
+    nearest = std::min(nearest, d.squaredNorm());
+  }
+  const auto contact2 = static_cast<float>(contact_m * contact_m);
+  for (std::size_t i = 0; i < n; ++i)
+    if (beyond[i] && nearest2[2 * static_cast<std::size_t>(cluster[i]) + static_cast<std::size_t>(beyond[i] - 1)] < contact2)
+      out.label[i] = kObject;
+}
+
 void requireObjectContact(const RoiPoints& points, const std::vector<std::int32_t>& cluster,
                           const Eigen::Matrix<double, 3, 2>& end_effectors, double contact_m,
                           std::vector<std::int8_t>& superpixel_labels, SurfaceBuffers& buffers, PointLabels& out) {
