@@ -2,7 +2,7 @@ cmake_minimum_required(VERSION 3.20)
 project(baxter_guard VERSION 0.1.0 LANGUAGES CXX)
 
 # PCLConfig resets policies, so cmake_policy(SET) cannot silence CMP0144/CMP0167 under CMake 4:
-# the defaults have to be set before find_package(PCL) (DESIGN §6).
+# the defaults have to be set before find_package(PCL) (docs/design.md).
 set(CMAKE_POLICY_DEFAULT_CMP0144 NEW)
 set(CMAKE_POLICY_DEFAULT_CMP0167 NEW)
 

@@ -34,7 +34,7 @@ $(STAMPS)/extension: $(CPP_SOURCES) pyproject.toml $(STAMPS)/python-deps $(STAMP
 	  --config-settings=cmake.define.BAXTER_GUARD_BUILD_TESTS=ON
 	touch $@
 
-# Debian's ROS 1 Python packages (DESIGN §6) for the venv: a .pth appends their folder after the
+# Debian's ROS 1 Python packages (docs/design.md) for the venv: a .pth appends their folder after the
 # venv's own site-packages (named to run last), so venv packages are never shadowed.
 $(STAMPS)/ros-path: $(STAMPS)/system | $(PY)
 	$(PY) -c 'import pathlib, sysconfig; pathlib.Path(sysconfig.get_paths()["purelib"], "zz_debian_dist_packages.pth").write_text("/usr/lib/python3/dist-packages\n")'

@@ -1,4 +1,4 @@
-# Third-party dependencies of the core, all from Debian 12 packages (DESIGN §6).
+# Third-party dependencies of the core, all from Debian 12 packages (docs/design.md).
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(PCL 1.12 REQUIRED COMPONENTS common kdtree search ml)
 find_package(orocos_kdl REQUIRED)

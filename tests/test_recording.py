@@ -1,4 +1,4 @@
-"""The recording format (DESIGN §4): exact round trips, atomic writing, and errors naming the
+"""The recording format (docs/formats.md): exact round trips, atomic writing, and errors naming the
 file and line for every kind of damage."""
 
 from __future__ import annotations

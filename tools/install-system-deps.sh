@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# Installs the Debian 12 packages the build needs (DESIGN §6), only those still missing.
+# Installs the Debian 12 packages the build needs (docs/design.md), only those still missing.
 # apt-get runs through sudo when not root. Prints what it installs and how long it took.
 set -euo pipefail
 

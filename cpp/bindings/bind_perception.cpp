@@ -44,7 +44,7 @@ void bindPerception(py::module_& m) {
       .def_readwrite("min_depth_m", &Intrinsics::min_depth_m)
       .def_readwrite("max_depth_m", &Intrinsics::max_depth_m);
 
-  py::class_<PipelineConfig>(m, "PipelineConfig", "Parameters of every stage (DESIGN §3).")
+  py::class_<PipelineConfig>(m, "PipelineConfig", "Parameters of every stage (docs/design.md).")
       .def(py::init<>())
       .def_readwrite("method", &PipelineConfig::method)
       .def_readwrite("stages", &PipelineConfig::stages)

@@ -1,5 +1,5 @@
 """`baxter-guard bench`: per-stage timings of the C++ core against the numpy reference on the same
-frames (DESIGN §5: median and p99 from each implementation's own clock, never a timed unit test).
+frames (docs/metrics.md: median and p99 from each implementation's own clock, never a timed unit test).
 
 The scene is analytic, so it needs no renderer: Baxter's skeleton as capsules at the ready pose,
 seen by the default eye-to-hand Kinect, a hand-sized sphere moving towards the left forearm, and

@@ -1,4 +1,4 @@
-"""Typed configuration of the guard. Defaults are the paper's values (DESIGN §3); every value is
+"""Typed configuration of the guard. Defaults are the paper's values (docs/design.md); every value is
 configurable from TOML or YAML. Unknown keys and out-of-range values are rejected naming the key."""
 
 from __future__ import annotations

@@ -1,6 +1,6 @@
 """`baxter-guard evaluate`: the paper's Table 1 on simulated recordings. Each scene is simulated
 once (or read from a folder of recordings), then every method runs on the same frames and is
-scored against the ground truth (DESIGN §5); results.json and figures go to the output folder."""
+scored against the ground truth (docs/metrics.md); results.json and figures go to the output folder."""
 
 from __future__ import annotations
 

@@ -1,4 +1,4 @@
-"""A recording (DESIGN §4) as a fakenect dump, so that the libfreenect source can be run on it
+"""A recording (docs/formats.md) as a fakenect dump, so that the libfreenect source can be run on it
 without a Kinect (Debian's libfreenect-bin: `fakenect DUMP baxter-guard run --source freenect
 --freenect-depth raw ...`).
 

@@ -23,7 +23,7 @@ def core_intrinsics(camera: CameraConfig) -> _core.Intrinsics:
 
 
 def core_config(config: GuardConfig) -> _core.PipelineConfig:
-    """The C++ pipeline parameters of a GuardConfig (DESIGN §3)."""
+    """The C++ pipeline parameters of a GuardConfig (docs/design.md)."""
     c = _core.PipelineConfig()
     c.method = {"guard": _core.Method.GUARD, "proposed": _core.Method.PROPOSED,
                 "previous": _core.Method.PREVIOUS}[config.method.name]

@@ -1,4 +1,4 @@
-"""How quality is measured (DESIGN §5): detection accuracy over (frame, arm) pairs, robot-mask
+"""How quality is measured (docs/metrics.md): detection accuracy over (frame, arm) pairs, robot-mask
 IoU inside the ROI, unnecessary avoidance, distance error. Pure functions of the reported and
 the true values, so that they can be tested on hand-made numbers."""
 
@@ -12,7 +12,7 @@ from baxter_guard.result import LABEL_NONE, LABEL_ROBOT
 
 
 def detection_correct(reported: float | None, truth: float | None, obstacle_radius_m: float) -> bool:
-    """DESIGN §5. Where the true distance d* < d_obs: correct iff |d − d*| ≤ max(2 cm, 0.1·d*).
+    """(docs/metrics.md) Where the true distance d* < d_obs: correct iff |d − d*| ≤ max(2 cm, 0.1·d*).
     Elsewhere (d* ≥ d_obs, or no obstacle visible): correct iff nothing nearer than d_obs − 2 cm
     is reported."""
     if truth is not None and truth < obstacle_radius_m:

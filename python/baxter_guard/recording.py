@@ -1,4 +1,4 @@
-"""Recordings (DESIGN §4): a directory of depth frames and joint states, with optional ground truth.
+"""Recordings (docs/formats.md): a directory of depth frames and joint states, with optional ground truth.
 
     meta.json       {"format": "baxter-guard-recording/1", "width", "height", "fx", "fy", "cx", "cy",
                      "depth_unit_m", "T_camera_base": 4×4, "joint_names": [...], "robot": "baxter"}
@@ -40,7 +40,7 @@ RIGID_TOLERANCE = 1e-6
 
 
 class RecordingError(ValueError):
-    """A recording that cannot be read as DESIGN §4 says; the message names the file and line."""
+    """A recording that cannot be read as docs/formats.md says; the message names the file and line."""
 
 
 # --------------------------------------------------------------------------------------------

@@ -1,4 +1,4 @@
-"""Replay a recording through the guard (DESIGN §4): results.jsonl, optionally the label images,
+"""Replay a recording through the guard (docs/formats.md): results.jsonl, optionally the label images,
 and the effective configuration, written together into one output directory or not at all."""
 
 from __future__ import annotations

@@ -1,4 +1,4 @@
-"""What one frame of the guard produces (DESIGN §4), shared by the C++ core's façade and the
+"""What one frame of the guard produces (docs/formats.md), shared by the C++ core's façade and the
 numpy reference implementation."""
 
 from __future__ import annotations
@@ -7,7 +7,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-# Per-pixel and per-superpixel label codes (DESIGN §4).
+# Per-pixel and per-superpixel label codes (docs/formats.md).
 LABEL_NONE, LABEL_ROBOT, LABEL_OBSTACLE, LABEL_OBJECT, LABEL_OTHER = 0, 1, 2, 3, 4
 SUPERPIXEL_EMPTY = -1
 ARMS = ("left", "right")
@@ -31,7 +31,8 @@ class ArmResult:
 
 @dataclass
 class FrameResult:
-    """One frame's output. Camera-frame arrays; `to_base` gives base-frame collision points."""
+    """One frame's output, every point in the camera frame (`camera.invert_transform(T_camera_base)`
+    maps them to the base frame, as `replay.result_line` does for results.jsonl)."""
 
     index: int
     t: float

@@ -21,7 +21,7 @@ enum class Method { Proposed = 0, Previous = 1, Guard = 2 };
 /// (pcl::KdTreeFLANN radius search for eq. 6-7, pcl::Kmeans for eq. 8) that the benchmark compares against.
 enum class Stages { Core = 0, PclPrimitives = 1 };
 
-/// Parameters of every stage (DESIGN §3); the defaults are the paper's.
+/// Parameters of every stage (docs/design.md); the defaults are the paper's.
 struct PipelineConfig {
   Method method = Method::Proposed;
   Stages stages = Stages::Core;

@@ -1,5 +1,5 @@
 #pragma once
-// What one call of Pipeline::process produces (DESIGN §4).
+// What one call of Pipeline::process produces (docs/formats.md).
 
 #include <Eigen/Core>
 
@@ -11,7 +11,7 @@
 
 namespace baxter_guard {
 
-/// Label codes per pixel and per superpixel (DESIGN §4).
+/// Label codes per pixel and per superpixel (docs/formats.md).
 enum Label : std::uint8_t { kNone = 0, kRobot = 1, kObstacle = 2, kObject = 3, kOther = 4 };
 constexpr std::int8_t kEmptySuperpixel = -1;
 

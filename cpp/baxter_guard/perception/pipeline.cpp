@@ -115,7 +115,7 @@ void Pipeline::process(const std::uint16_t* depth, const Eigen::VectorXd& q, dou
     out.sphere_counts.assign(static_cast<std::size_t>(sphere_count), 0);
   }
 
-  // Pixel labels (DESIGN §4).
+  // Pixel labels (docs/formats.md).
   out.width = intrinsics_.width;
   out.height = intrinsics_.height;
   out.labels.assign(static_cast<std::size_t>(out.width) * out.height, kNone);

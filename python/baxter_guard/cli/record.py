@@ -1,4 +1,4 @@
-"""`baxter-guard record`: a recording (DESIGN §4) from the live inputs of `run`, so that a session
+"""`baxter-guard record`: a recording (docs/formats.md) from the live inputs of `run`, so that a session
 on the real robot can be replayed and evaluated offline."""
 
 from __future__ import annotations

@@ -1,4 +1,4 @@
-"""`baxter-guard replay`: run the guard over a recorded directory (DESIGN §4) and write its results."""
+"""`baxter-guard replay`: run the guard over a recorded directory (docs/formats.md) and write its results."""
 
 from __future__ import annotations
 

@@ -1,5 +1,5 @@
 """`baxter-guard simulate`: render a scripted scene of the real Baxter meshes through the Kinect v1
-model into a recording with ground truth (DESIGN §4)."""
+model into a recording with ground truth (docs/formats.md)."""
 
 from __future__ import annotations
 

@@ -1,4 +1,4 @@
-"""ROS 1 bridge to Baxter (Debian's rospy, DESIGN §6): `RosBridge` and its message conversions."""
+"""ROS 1 bridge to Baxter (Debian's rospy, docs/design.md): `RosBridge` and its message conversions."""
 
 from .bridge import DepthFrame, MasterUriError, RosBridge, command_topic, init_node, master_online, master_uri
 from .history import JointHistory, JointStateError

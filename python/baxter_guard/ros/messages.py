@@ -1,4 +1,4 @@
-"""Conversions between ROS 1 messages and the guard's arrays (DESIGN §4 conventions): depth
+"""Conversions between ROS 1 messages and the guard's arrays (docs/formats.md conventions): depth
 sensor_msgs/Image in; sphere model, collision pairs and obstacle points out, in the base frame."""
 
 from __future__ import annotations

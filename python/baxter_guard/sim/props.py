@@ -3,7 +3,7 @@ wall, boxes and a can to operate, a pole, a ball, a carried box, and a sleeve ov
 (the paper's clothing experiment, §5.1).
 
 Every prop is a trimesh primitive built once in its own frame and placed by T_base_body, wrapped
-in a `Body` whose kind is its ground-truth label (DESIGN §4); moving a prop only changes its pose,
+in a `Body` whose kind is its ground-truth label (docs/formats.md); moving a prop only changes its pose,
 so the renderer and the ground truth reuse their acceleration structures."""
 
 from __future__ import annotations

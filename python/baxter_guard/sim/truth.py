@@ -95,7 +95,7 @@ class ArmSurfaces:
 
 
 def truth_labels(hits: DepthHits, bodies: list[Body], depth: np.ndarray) -> np.ndarray:
-    """Per-pixel ground-truth labels (DESIGN §4): the kind of the body the pixel sees, 0 where
+    """Per-pixel ground-truth labels (docs/formats.md): the kind of the body the pixel sees, 0 where
     the sensor gave no reading."""
     kinds = np.array([b.kind for b in bodies] + [LABEL_NONE], dtype=np.uint8)
     labels = kinds[np.where(hits.body >= 0, hits.body, len(bodies))]
