@@ -6,7 +6,7 @@ set -euo pipefail
 packages=(
   build-essential pkg-config python3-dev python3-venv
   libpcl-dev libeigen3-dev libopenni2-dev libfreenect-dev libfreenect-bin liborocos-kdl-dev liburdfdom-dev libkdl-parser-dev
-  libgtest-dev
+  libgtest-dev clang-format
   python3-rospy python3-rosmaster python3-roslaunch python3-rosbag python3-rostopic python3-genpy
   python3-std-msgs python3-geometry-msgs python3-sensor-msgs python3-visualization-msgs
 )

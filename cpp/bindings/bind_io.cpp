@@ -169,9 +169,11 @@ void bindIo(py::module_& m) {
             return self.consumer.take([&](DepthFrame& f) { return self.buffer.wait(f, timeout); });
           },
           py::arg("timeout_s"), "(depth, t, seq) of the newest unread frame, or None after timeout_s seconds.")
-      .def_property_readonly("received", [](const PyLatestFrame& s) { return s.buffer.received(); }, "Frames pushed so far.")
-      .def_property_readonly("dropped", [](const PyLatestFrame& s) { return s.buffer.dropped(); },
-                             "Frames replaced before anyone read them.");
+      .def_property_readonly(
+          "received", [](const PyLatestFrame& s) { return s.buffer.received(); }, "Frames pushed so far.")
+      .def_property_readonly(
+          "dropped", [](const PyLatestFrame& s) { return s.buffer.dropped(); },
+          "Frames replaced before anyone read them.");
 
   py::class_<io::SupervisorOptions>(m, "SupervisorOptions", "When a source counts as lost and how it reconnects.")
       .def(py::init<>())
@@ -190,11 +192,12 @@ void bindIo(py::module_& m) {
   using PyOpenNI2 = PySource<OpenNI2Source>;
   py::class_<PyOpenNI2, SourceHolder<OpenNI2Source>> openni2(
       m, "OpenNI2Source", "Depth frames from an OpenNI2 device or .oni file (pcl::io::OpenNI2Grabber).");
-  openni2.def(py::init([](const std::string& uri, const OpenNI2Options& options, const py::object& on_state) {
-                return SourceHolder<OpenNI2Source>(new PyOpenNI2(uri, options, stateCallback(on_state)));
-              }),
-              py::arg("uri") = "", py::arg("options") = OpenNI2Options(), py::arg("on_state") = py::none(),
-              "uri: '' (any device), '#N', a device URI or a .oni path; on_state(state, reason) on every change.")
+  openni2
+      .def(py::init([](const std::string& uri, const OpenNI2Options& options, const py::object& on_state) {
+             return SourceHolder<OpenNI2Source>(new PyOpenNI2(uri, options, stateCallback(on_state)));
+           }),
+           py::arg("uri") = "", py::arg("options") = OpenNI2Options(), py::arg("on_state") = py::none(),
+           "uri: '' (any device), '#N', a device URI or a .oni path; on_state(state, reason) on every change.")
       .def_property_readonly("uri", [](const PyOpenNI2& s) { return s.source.uri(); });
   bindSourceMethods(openni2);
 
@@ -203,7 +206,8 @@ void bindIo(py::module_& m) {
       .value("RAW", FreenectDepth::Raw)
       .def("__str__", [](FreenectDepth d) { return io::toString(d); });
 
-  py::class_<FreenectOptions>(m, "FreenectOptions", "Device index, depth mode and reconnect policy of a FreenectSource.")
+  py::class_<FreenectOptions>(m, "FreenectOptions",
+                              "Device index, depth mode and reconnect policy of a FreenectSource.")
       .def(py::init<>())
       .def_readwrite("device_index", &FreenectOptions::device_index)
       .def_readwrite("depth", &FreenectOptions::depth)
@@ -212,11 +216,12 @@ void bindIo(py::module_& m) {
   using PyFreenect = PySource<FreenectSource>;
   py::class_<PyFreenect, SourceHolder<FreenectSource>> freenect(
       m, "FreenectSource", "Depth frames (640x480 mm) from a Kinect v1 through libfreenect, or fakenect's replay.");
-  freenect.def(py::init([](const FreenectOptions& options, const py::object& on_state) {
-                 return SourceHolder<FreenectSource>(new PyFreenect(options, stateCallback(on_state)));
-               }),
-               py::arg("options") = FreenectOptions(), py::arg("on_state") = py::none(),
-               "on_state(state, reason) on every change; ValueError for a negative device index.")
+  freenect
+      .def(py::init([](const FreenectOptions& options, const py::object& on_state) {
+             return SourceHolder<FreenectSource>(new PyFreenect(options, stateCallback(on_state)));
+           }),
+           py::arg("options") = FreenectOptions(), py::arg("on_state") = py::none(),
+           "on_state(state, reason) on every change; ValueError for a negative device index.")
       .def_property_readonly("device_index", [](const PyFreenect& s) { return s.source.options().device_index; });
   bindSourceMethods(freenect);
 
@@ -224,7 +229,8 @@ void bindIo(py::module_& m) {
         "URIs of the OpenNI2 devices attached now; DeviceError if OpenNI2 cannot start.");
   m.def("freenect_device_count", &io::freenectDeviceCount, py::call_guard<py::gil_scoped_release>(),
         "Kinect v1 devices libfreenect sees on USB (fakenect: always 1); DeviceError if libfreenect cannot start.");
-  m.def("fakenect_path", &io::fakenectPath, "The dump fakenect replays (FAKENECT_PATH), or '' on the real libfreenect.");
+  m.def("fakenect_path", &io::fakenectPath,
+        "The dump fakenect replays (FAKENECT_PATH), or '' on the real libfreenect.");
 
   m.attr("KINECT_RAW_NO_READING") = KinectRawModel::kNoReading;
   m.def(

@@ -44,7 +44,8 @@ Eigen::MatrixX3d rows(const Eigen::Matrix3Xd& columns) { return columns.transpos
 }  // namespace
 
 void bindKinematics(py::module_& m) {
-  py::class_<RobotModel>(m, "RobotModel", "A URDF robot as a KDL tree (urdfdom + kdl_parser); forward kinematics, eq. 2.")
+  py::class_<RobotModel>(m, "RobotModel",
+                         "A URDF robot as a KDL tree (urdfdom + kdl_parser); forward kinematics, eq. 2.")
       .def_static("from_urdf_file", &RobotModel::fromUrdfFile, py::arg("path"))
       .def_static("from_urdf_string", &RobotModel::fromUrdfString, py::arg("urdf_xml"))
       .def_property_readonly("name", &RobotModel::name)
@@ -68,7 +69,9 @@ void bindKinematics(py::module_& m) {
   py::enum_<Arm>(m, "Arm").value("BODY", Arm::Body).value("LEFT", Arm::Left).value("RIGHT", Arm::Right);
 
   py::class_<SkeletonPoint>(m, "SkeletonPoint")
-      .def(py::init([](std::string frame, const Eigen::Vector3d& offset) { return SkeletonPoint{std::move(frame), offset}; }),
+      .def(py::init([](std::string frame, const Eigen::Vector3d& offset) {
+             return SkeletonPoint{std::move(frame), offset};
+           }),
            py::arg("frame"), py::arg("offset") = Eigen::Vector3d::Zero())
       .def_readonly("frame", &SkeletonPoint::frame)
       .def_readonly("offset", &SkeletonPoint::offset);
@@ -84,10 +87,12 @@ void bindKinematics(py::module_& m) {
       .def_readonly("first_movable_segment", &SkeletonChain::first_movable_segment);
 
   py::class_<SkeletonDefinition>(m, "SkeletonDefinition")
-      .def(py::init([](std::vector<SkeletonChain> chains, SkeletonPoint left_end_effector, SkeletonPoint right_end_effector) {
-             return SkeletonDefinition{std::move(chains), {std::move(left_end_effector), std::move(right_end_effector)}};
-           }),
-           py::arg("chains"), py::arg("left_end_effector"), py::arg("right_end_effector"))
+      .def(
+          py::init([](std::vector<SkeletonChain> chains, SkeletonPoint left_end_effector,
+                      SkeletonPoint right_end_effector) {
+            return SkeletonDefinition{std::move(chains), {std::move(left_end_effector), std::move(right_end_effector)}};
+          }),
+          py::arg("chains"), py::arg("left_end_effector"), py::arg("right_end_effector"))
       .def_readonly("chains", &SkeletonDefinition::chains);
 
   py::class_<Skeleton>(m, "Skeleton", "The skeleton at one configuration, camera frame (eq. 3, 5).")
@@ -98,11 +103,13 @@ void bindKinematics(py::module_& m) {
                              [](const Skeleton& s) { return asInt64(s.segment_movable).attr("astype")("bool"); })
       .def_property_readonly("points_camera", [](const Skeleton& s) { return rows(s.points_camera); })
       .def_property_readonly("point_segment", [](const Skeleton& s) { return asInt64(s.point_segment); })
-      .def_property_readonly("end_effector_axes_camera",
-                             [](const Skeleton& s) { return Eigen::Matrix<double, 2, 3>(s.end_effector_axes_camera.transpose()); },
-                             "(2, 3): the z (approach) axis of each end-effector frame, left then right, camera frame")
-      .def_property_readonly("end_effectors_camera",
-                             [](const Skeleton& s) { return Eigen::Matrix<double, 2, 3>(s.end_effectors_camera.transpose()); });
+      .def_property_readonly(
+          "end_effector_axes_camera",
+          [](const Skeleton& s) { return Eigen::Matrix<double, 2, 3>(s.end_effector_axes_camera.transpose()); },
+          "(2, 3): the z (approach) axis of each end-effector frame, left then right, camera frame")
+      .def_property_readonly("end_effectors_camera", [](const Skeleton& s) {
+        return Eigen::Matrix<double, 2, 3>(s.end_effectors_camera.transpose());
+      });
 
   py::class_<SkeletonModel>(m, "SkeletonModel")
       .def(py::init<const RobotModel&, SkeletonDefinition, double>(), py::arg("robot"), py::arg("definition"),
@@ -111,7 +118,8 @@ void bindKinematics(py::module_& m) {
       .def_property_readonly("segment_names", &SkeletonModel::segmentNames)
       .def(
           "compute",
-          [](const SkeletonModel& model, const RobotModel& robot, const py::handle& q, const py::handle& T_camera_base) {
+          [](const SkeletonModel& model, const RobotModel& robot, const py::handle& q,
+             const py::handle& T_camera_base) {
             std::vector<Eigen::Isometry3d> poses;
             robot.forwardKinematics(jointVector(robot, q), poses);
             Skeleton skeleton;

@@ -87,28 +87,43 @@ void bindPerception(py::module_& m) {
       .def_readonly("distance_raw", &ArmCollision::distance_raw)
       .def_property_readonly("p_robot", [](const ArmCollision& a) { return optionalVector(a.valid, a.p_robot); })
       .def_property_readonly("p_obstacle", [](const ArmCollision& a) { return optionalVector(a.valid, a.p_obstacle); })
-      .def_property_readonly("p_robot_raw", [](const ArmCollision& a) { return optionalVector(a.valid, a.p_robot_raw); })
-      .def_property_readonly("p_obstacle_raw", [](const ArmCollision& a) { return optionalVector(a.valid, a.p_obstacle_raw); })
+      .def_property_readonly("p_robot_raw",
+                             [](const ArmCollision& a) { return optionalVector(a.valid, a.p_robot_raw); })
+      .def_property_readonly("p_obstacle_raw",
+                             [](const ArmCollision& a) { return optionalVector(a.valid, a.p_obstacle_raw); })
       .def_readonly("sphere", &ArmCollision::sphere)
       .def_readonly("obstacle_points", &ArmCollision::obstacle_points)
       .def_readonly("closing_speed_mps", &ArmCollision::closing_speed_mps);
 
   py::class_<FrameResult, std::shared_ptr<FrameResult>>(m, "FrameResult", "One frame's output; arrays are views of it.")
-      .def_property_readonly("labels", [](py::object self) {
-        const auto& r = self.cast<const FrameResult&>();
-        return view(r.labels, self, {r.height, r.width});
-      })
-      .def_property_readonly("superpixel_means", [](py::object self) {
-        const auto& r = self.cast<const FrameResult&>();
-        return view(r.superpixel_means, self, {static_cast<py::ssize_t>(r.superpixel_means.size() / 3), 3});
-      })
-      .def_property_readonly("superpixel_labels", [](py::object self) { return view(self.cast<const FrameResult&>().superpixel_labels, self); })
-      .def_property_readonly("superpixel_sizes", [](py::object self) { return view(self.cast<const FrameResult&>().superpixel_sizes, self); })
-      .def_property_readonly("superpixel_obstacle_arms", [](py::object self) { return view(self.cast<const FrameResult&>().superpixel_obstacle_arms, self); })
-      .def_property_readonly("sphere_centres", [](const FrameResult& r) { return Eigen::MatrixX3d(r.sphere_centres.transpose()); })
-      .def_property_readonly("sphere_radii", [](py::object self) { return view(self.cast<const FrameResult&>().sphere_radii, self); })
-      .def_property_readonly("sphere_counts", [](py::object self) { return view(self.cast<const FrameResult&>().sphere_counts, self); })
-      .def_property_readonly("arms", [](const FrameResult& r) { return std::vector<ArmCollision>(r.arms.begin(), r.arms.end()); })
+      .def_property_readonly("labels",
+                             [](py::object self) {
+                               const auto& r = self.cast<const FrameResult&>();
+                               return view(r.labels, self, {r.height, r.width});
+                             })
+      .def_property_readonly(
+          "superpixel_means",
+          [](py::object self) {
+            const auto& r = self.cast<const FrameResult&>();
+            return view(r.superpixel_means, self, {static_cast<py::ssize_t>(r.superpixel_means.size() / 3), 3});
+          })
+      .def_property_readonly(
+          "superpixel_labels",
+          [](py::object self) { return view(self.cast<const FrameResult&>().superpixel_labels, self); })
+      .def_property_readonly(
+          "superpixel_sizes",
+          [](py::object self) { return view(self.cast<const FrameResult&>().superpixel_sizes, self); })
+      .def_property_readonly(
+          "superpixel_obstacle_arms",
+          [](py::object self) { return view(self.cast<const FrameResult&>().superpixel_obstacle_arms, self); })
+      .def_property_readonly("sphere_centres",
+                             [](const FrameResult& r) { return Eigen::MatrixX3d(r.sphere_centres.transpose()); })
+      .def_property_readonly("sphere_radii",
+                             [](py::object self) { return view(self.cast<const FrameResult&>().sphere_radii, self); })
+      .def_property_readonly("sphere_counts",
+                             [](py::object self) { return view(self.cast<const FrameResult&>().sphere_counts, self); })
+      .def_property_readonly(
+          "arms", [](const FrameResult& r) { return std::vector<ArmCollision>(r.arms.begin(), r.arms.end()); })
       .def_readonly("valid_points", &FrameResult::valid_points)
       .def_readonly("roi_points", &FrameResult::roi_points)
       .def_readonly("robot_points", &FrameResult::robot_points)

@@ -11,7 +11,7 @@ namespace baxter_guard::bindings {
 void bindKinematics(py::module_& m);
 void bindPerception(py::module_& m);
 void bindIo(py::module_& m);
-}
+}  // namespace baxter_guard::bindings
 
 PYBIND11_MODULE(_core, m) {
   m.doc() = "baxter_guard C++ core (private; use the baxter_guard package)";

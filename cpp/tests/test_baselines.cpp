@@ -69,7 +69,8 @@ TEST(PclKMeansSuperpixels, ReturnsAFixedPointOfLloydsIteration) {
   // (pcl::Kmeans compares against its own slightly shifted centroids, see pcl_kmeans.cpp).
   for (std::size_t i = 0; i < points.size(); ++i) {
     auto distance2 = [&](int j) {
-      const float dx = points.x[i] - means[3 * j], dy = points.y[i] - means[3 * j + 1], dz = points.z[i] - means[3 * j + 2];
+      const float dx = points.x[i] - means[3 * j], dy = points.y[i] - means[3 * j + 1],
+                  dz = points.z[i] - means[3 * j + 2];
       return dx * dx + dy * dy + dz * dz;
     };
     const float own = distance2(labels[i]);

@@ -8,11 +8,11 @@ TEST(Cloud, Equation1AndDepthRange) {
   Intrinsics in;
   in.width = 4, in.height = 3, in.fx = 100, in.fy = 200, in.cx = 1.5, in.cy = 1.0;
   std::vector<std::uint16_t> depth(12, 0);
-  depth[0] = 1000;             // (u, v) = (0, 0)
-  depth[1 * 4 + 3] = 2500;     // (3, 1)
-  depth[2 * 4 + 1] = 400;      // below min_depth_m = 0.5
-  depth[2 * 4 + 2] = 4001;     // beyond max_depth_m = 4.0
-  depth[2 * 4 + 3] = 4000;     // exactly max: valid
+  depth[0] = 1000;          // (u, v) = (0, 0)
+  depth[1 * 4 + 3] = 2500;  // (3, 1)
+  depth[2 * 4 + 1] = 400;   // below min_depth_m = 0.5
+  depth[2 * 4 + 2] = 4001;  // beyond max_depth_m = 4.0
+  depth[2 * 4 + 3] = 4000;  // exactly max: valid
   Cloud cloud;
   depthToCloud(depth.data(), in, cloud);
   ASSERT_EQ(cloud.points.size(), 3u);

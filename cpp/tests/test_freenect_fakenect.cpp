@@ -33,7 +33,8 @@ constexpr int kWidth = 640, kHeight = 480, kFrames = 4;
 std::vector<std::uint16_t> rawFrame(int i) {
   std::vector<std::uint16_t> raw(static_cast<std::size_t>(kWidth) * kHeight);
   for (int y = 0; y < kHeight; ++y)
-    for (int x = 0; x < kWidth; ++x) raw[static_cast<std::size_t>(y) * kWidth + x] = static_cast<std::uint16_t>(300 + x + 10 * i);
+    for (int x = 0; x < kWidth; ++x)
+      raw[static_cast<std::size_t>(y) * kWidth + x] = static_cast<std::uint16_t>(300 + x + 10 * i);
   raw[0] = KinectRawModel::kNoReading;
   raw[1] = 1100;  // beyond the inverse-depth line's zero
   return raw;
@@ -78,10 +79,12 @@ TEST(FreenectUnderFakenect, FramesArriveConvertedAndTheDumpsEndIsALoss) {
     ASSERT_EQ(frame.height, kHeight);
     const int i = static_cast<int>(frame.seq) - 1;  // fakenect replays every frame at its recorded pace
     const auto raw = rawFrame(i);
-    for (std::size_t p = 0; p < raw.size(); ++p) ASSERT_EQ(frame.depth_mm[p], table[raw[p]]) << "frame " << i << " px " << p;
+    for (std::size_t p = 0; p < raw.size(); ++p)
+      ASSERT_EQ(frame.depth_mm[p], table[raw[p]]) << "frame " << i << " px " << p;
     EXPECT_EQ(frame.depth_mm[0], 0);
     EXPECT_EQ(frame.depth_mm[1], 0);
-    EXPECT_EQ(frame.depth_mm[2], std::lround(1000.0 * KinectRawModel::depthM(static_cast<std::uint16_t>(302 + 10 * i))));
+    EXPECT_EQ(frame.depth_mm[2],
+              std::lround(1000.0 * KinectRawModel::depthM(static_cast<std::uint16_t>(302 + 10 * i))));
     ++seen;
   }
   EXPECT_EQ(seen, kFrames);

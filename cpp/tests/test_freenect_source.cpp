@@ -21,8 +21,9 @@ TEST(FreenectSource, NoDeviceGivesAClearError) {
     source.start();
     FAIL() << "started without a device";
   } catch (const DeviceError& e) {
-    EXPECT_STREQ(e.what(), "Kinect v1 #0 (libfreenect): no Kinect found on USB (plugged in, and powered by its own "
-                           "mains adapter?)");
+    EXPECT_STREQ(e.what(),
+                 "Kinect v1 #0 (libfreenect): no Kinect found on USB (plugged in, and powered by its own "
+                 "mains adapter?)");
   }
   EXPECT_EQ(source.state(), SourceState::Stopped);
   EXPECT_EQ(changes, (std::vector<SourceState>{SourceState::Connecting, SourceState::Stopped}));
@@ -41,8 +42,9 @@ TEST(FreenectSource, MillimetreModeIsRefusedUnderFakenect) {
     source.start();
     FAIL() << "mm mode started under fakenect";
   } catch (const DeviceError& e) {
-    EXPECT_STREQ(e.what(), "Kinect v1 #0 (libfreenect): fakenect (FAKENECT_PATH=/tmp/some-dump) replays raw 11-bit "
-                           "depth only; use --freenect-depth raw");
+    EXPECT_STREQ(e.what(),
+                 "Kinect v1 #0 (libfreenect): fakenect (FAKENECT_PATH=/tmp/some-dump) replays raw 11-bit "
+                 "depth only; use --freenect-depth raw");
   }
   ::unsetenv("FAKENECT_PATH");
 }

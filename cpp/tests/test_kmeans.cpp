@@ -64,7 +64,8 @@ TEST(KMeans, EmptyClustersAreReseededAndFewPointsAreHandled) {
 TEST(KMeans, TheSeedingFrameRunsUpToItsOwnCapAndLaterFramesToTheirs) {
   // Many overlapping blobs: farthest-point seeds need many iterations to converge.
   std::vector<Eigen::Vector3f> centres;
-  for (int i = 0; i < 12; ++i) centres.emplace_back(0.05f * static_cast<float>(i), 0.03f * static_cast<float>(i % 3), 2.0f);
+  for (int i = 0; i < 12; ++i)
+    centres.emplace_back(0.05f * static_cast<float>(i), 0.03f * static_cast<float>(i % 3), 2.0f);
   const RoiPoints points = blobs(centres, 200, 0.03f, 4);
   std::vector<std::int32_t> labels;
   ContinuousKMeans capped(12, 2, 1e-7);

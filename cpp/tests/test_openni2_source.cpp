@@ -18,8 +18,9 @@ TEST(OpenNI2Source, NoDeviceGivesAClearErrorNamingTheUri) {
     source.start();
     GTEST_SKIP() << "an OpenNI2 device is attached";
   } catch (const DeviceError& e) {
-    EXPECT_STREQ(e.what(),
-                 "OpenNI2 device '': no devices connected (is the sensor plugged in? for a Kinect v1 use --source freenect)");
+    EXPECT_STREQ(
+        e.what(),
+        "OpenNI2 device '': no devices connected (is the sensor plugged in? for a Kinect v1 use --source freenect)");
   }
   EXPECT_EQ(source.state(), SourceState::Stopped);
   ASSERT_EQ(changes.size(), 2u);

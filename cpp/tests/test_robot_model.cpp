@@ -11,7 +11,8 @@ namespace {
 
 const std::string kUrdf = std::string(BAXTER_GUARD_URDF_DIR) + "/test_dual_arm.urdf";
 
-Eigen::Vector3d position(const RobotModel& robot, const std::vector<Eigen::Isometry3d>& poses, const std::string& frame) {
+Eigen::Vector3d position(const RobotModel& robot, const std::vector<Eigen::Isometry3d>& poses,
+                         const std::string& frame) {
   return poses[robot.frameIndex(frame)].translation();
 }
 

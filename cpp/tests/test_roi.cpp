@@ -3,7 +3,6 @@
 
 #include <gtest/gtest.h>
 
-
 using namespace baxter_guard;
 using baxter_guard::test::handSkeleton;
 using baxter_guard::test::uniformCloud;

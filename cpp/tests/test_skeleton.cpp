@@ -14,14 +14,19 @@ const std::string kUrdf = std::string(BAXTER_GUARD_URDF_DIR) + "/test_dual_arm.u
 SkeletonDefinition testDefinition() {
   SkeletonDefinition def;
   def.chains.push_back({"body", Arm::Body, {{"base", {0, 0, 0}}, {"torso", {0, 0, 0}}}, -1});
-  def.chains.push_back({"left", Arm::Left,
-                        {{"torso", {0, 0, 0}}, {"left_mount", {0, 0, 0}}, {"left_link2", {0, 0, 0}},
-                         {"left_link3", {0, 0, 0}}, {"left_tool", {0, 0, 0}}},
+  def.chains.push_back({"left",
+                        Arm::Left,
+                        {{"torso", {0, 0, 0}},
+                         {"left_mount", {0, 0, 0}},
+                         {"left_link2", {0, 0, 0}},
+                         {"left_link3", {0, 0, 0}},
+                         {"left_tool", {0, 0, 0}}},
                         1});
-  def.chains.push_back({"right", Arm::Right,
-                        {{"right_mount", {0, 0, 0}}, {"right_link2", {0, 0, 0}}, {"right_link3", {0, 0, 0}},
-                         {"right_tool", {0, 0, 0}}},
-                        0});
+  def.chains.push_back(
+      {"right",
+       Arm::Right,
+       {{"right_mount", {0, 0, 0}}, {"right_link2", {0, 0, 0}}, {"right_link3", {0, 0, 0}}, {"right_tool", {0, 0, 0}}},
+       0});
   def.end_effectors = {SkeletonPoint{"left_tool", {0, 0, 0}}, SkeletonPoint{"right_tool", {0, 0, 0}}};
   return def;
 }

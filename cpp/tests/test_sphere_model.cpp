@@ -17,7 +17,7 @@ TEST(SphereModel, Equation10AndMinimumPoints) {
   SphereModel model(0.9, 20, 0.0);
   model.update(p, robot, 2);
   EXPECT_NEAR(model.radii()[0], 0.1 * 0.1, 1e-7);  // (1 - k_fr) r_k
-  EXPECT_EQ(model.radii()[1], 0.0);                 // 5 < T_k points: no update
+  EXPECT_EQ(model.radii()[1], 0.0);                // 5 < T_k points: no update
   model.update(p, robot, 2);
   EXPECT_NEAR(model.radii()[0], 0.9 * 0.01 + 0.1 * 0.1, 1e-7);
   EXPECT_EQ(model.counts()[0], 25);

@@ -42,7 +42,8 @@ class FakeStream : public DeviceStream {
 
 /// An opener that plays a script: a positive entry opens a stream of that many frames, 0 fails.
 struct ScriptedOpener {
-  explicit ScriptedOpener(std::deque<int> steps, bool stops = false) : script(std::move(steps)), stops_by_itself(stops) {}
+  explicit ScriptedOpener(std::deque<int> steps, bool stops = false)
+      : script(std::move(steps)), stops_by_itself(stops) {}
 
   std::deque<int> script;
   bool stops_by_itself;

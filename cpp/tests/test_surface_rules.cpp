@@ -13,7 +13,8 @@ using namespace baxter_guard;
 
 namespace {
 
-void addPoint(RoiPoints& p, float x, float y, float z, std::int32_t sphere, float sphere_distance, float axis_distance) {
+void addPoint(RoiPoints& p, float x, float y, float z, std::int32_t sphere, float sphere_distance,
+              float axis_distance) {
   p.x.push_back(x), p.y.push_back(y), p.z.push_back(z);
   p.nearest_point.push_back(sphere);
   p.nearest_point_distance.push_back(sphere_distance);
@@ -44,11 +45,11 @@ TEST(SphereModel, SpheresNeverSeenTakeTheLargestRadiusOfTheirSegment) {
   for (int i = 0; i < 20; ++i) addPoint(p, 0, 0, 0, 1, 0.06f, 0.0f);
   const std::vector<std::uint8_t> robot(40, 1);
   SphereModel model(0.9, 20, 0.0, 1.0, 1.0, true);
-  model.update(p, robot, 4);  // spheres 2 and 3 are never seen
+  model.update(p, robot, 4);                // spheres 2 and 3 are never seen
   model.applyOcclusionPrior({0, 0, 0, 1});  // 0, 1, 2 on segment 0; 3 alone on segment 1
   EXPECT_NEAR(model.radii()[2], 0.06, 1e-6);
   EXPECT_NEAR(model.envelopes()[2], 0.06, 1e-6);
-  EXPECT_EQ(model.radii()[3], 0.0);  // nothing seen on its segment
+  EXPECT_EQ(model.radii()[3], 0.0);           // nothing seen on its segment
   EXPECT_NEAR(model.radii()[0], 0.04, 1e-6);  // seen spheres keep their own
 }
 
@@ -92,7 +93,7 @@ TEST(SurfaceRules, APointInsideAnotherLearnedSphereIsNotReleased) {
   const DepthNoise noise;
   RoiPoints p;
   addPoint(p, 0.05f, 0, 0.05f, 0, 0.0707f, 0.0f);  // 0.087 m from x_1: inside sphere 1's envelope
-  addPoint(p, -0.09f, 0, 0, 0, 0.09f, 0.0f);         // 0.21 m from x_1: outside both
+  addPoint(p, -0.09f, 0, 0, 0, 0.09f, 0.0f);       // 0.21 m from x_1: outside both
   for (std::size_t i = 0; i < p.size(); ++i) p.z[i] += 2.0f;
   const std::vector<std::int32_t> cluster = {0, 0};
   const std::vector<std::int8_t> superpixels = {kRobot};
@@ -151,9 +152,9 @@ TEST(SurfaceRules, WhatLiesBeyondTheEndEffectorAlongItsApproachAxisIsTheHeldObje
 TEST(SurfaceRules, ObstaclesAreSuperpixelsWithEnoughPointsNearTheSphereSurface) {
   // One sphere of the left arm at the origin, radius 0.1: a point at 0.39 m is 0.29 < d_obs = 0.3 from its surface.
   RoiPoints p;
-  for (int i = 0; i < 5; ++i) addPoint(p, 0.39f, 0, 0, 0, 0.39f, 0.39f);   // superpixel 0: 5 near points
-  for (int i = 0; i < 4; ++i) addPoint(p, 0, 0.39f, 0, 0, 0.39f, 0.39f);   // superpixel 1: 4 near points
-  addPoint(p, 0, 0, 0.41f, 0, 0.41f, 0.41f);                               // superpixel 1: one beyond
+  for (int i = 0; i < 5; ++i) addPoint(p, 0.39f, 0, 0, 0, 0.39f, 0.39f);  // superpixel 0: 5 near points
+  for (int i = 0; i < 4; ++i) addPoint(p, 0, 0.39f, 0, 0, 0.39f, 0.39f);  // superpixel 1: 4 near points
+  addPoint(p, 0, 0, 0.41f, 0, 0.41f, 0.41f);                              // superpixel 1: one beyond
   const std::vector<std::int32_t> cluster = {0, 0, 0, 0, 0, 1, 1, 1, 1, 1};
   std::vector<std::int8_t> superpixels = {kOther, kOther};
   std::vector<std::uint8_t> arms(2, 0);

@@ -14,8 +14,8 @@
 namespace baxter_guard::io {
 
 struct KinectRawModel {
-  static constexpr std::uint16_t kNoReading = 2047;      ///< FREENECT_DEPTH_RAW_NO_VALUE
-  static constexpr std::uint16_t kMaxDepthMm = 10000;    ///< FREENECT_DEPTH_MM_MAX_VALUE
+  static constexpr std::uint16_t kNoReading = 2047;            ///< FREENECT_DEPTH_RAW_NO_VALUE
+  static constexpr std::uint16_t kMaxDepthMm = 10000;          ///< FREENECT_DEPTH_MM_MAX_VALUE
   static constexpr double kInverseDepthAtZero = 3.3309495161;  ///< a, 1/m
   static constexpr double kInverseDepthPerRaw = 0.0030711016;  ///< b, 1/m per raw unit
 

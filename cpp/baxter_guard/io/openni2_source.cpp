@@ -17,16 +17,20 @@ using Grabber = pcl::io::OpenNI2Grabber;
 
 /// The grabber depth mode for a width×height@fps request; std::invalid_argument if there is none.
 Grabber::Mode depthMode(const OpenNI2Options& o) {
-  struct Entry { int width, height, fps; Grabber::Mode mode; };
+  struct Entry {
+    int width, height, fps;
+    Grabber::Mode mode;
+  };
   static const Entry modes[] = {
-      {640, 480, 30, Grabber::OpenNI_VGA_30Hz},   {640, 480, 25, Grabber::OpenNI_VGA_25Hz},
-      {320, 240, 30, Grabber::OpenNI_QVGA_30Hz},  {320, 240, 25, Grabber::OpenNI_QVGA_25Hz},
-      {320, 240, 60, Grabber::OpenNI_QVGA_60Hz},  {1280, 1024, 15, Grabber::OpenNI_SXGA_15Hz},
+      {640, 480, 30, Grabber::OpenNI_VGA_30Hz},  {640, 480, 25, Grabber::OpenNI_VGA_25Hz},
+      {320, 240, 30, Grabber::OpenNI_QVGA_30Hz}, {320, 240, 25, Grabber::OpenNI_QVGA_25Hz},
+      {320, 240, 60, Grabber::OpenNI_QVGA_60Hz}, {1280, 1024, 15, Grabber::OpenNI_SXGA_15Hz},
   };
   for (const auto& e : modes)
     if (e.width == o.width && e.height == o.height && e.fps == o.fps) return e.mode;
   throw std::invalid_argument("OpenNI2 depth mode " + std::to_string(o.width) + "x" + std::to_string(o.height) + "@" +
-                              std::to_string(o.fps) + " is not supported (640x480@30/25, 320x240@30/25/60, 1280x1024@15)");
+                              std::to_string(o.fps) +
+                              " is not supported (640x480@30/25, 320x240@30/25/60, 1280x1024@15)");
 }
 
 /// The description of a PCL exception on one line, without its "function in file @ line : " prefix.
@@ -34,7 +38,8 @@ std::string description(const pcl::PCLException& e) {
   std::string what = e.what();
   const auto colon = what.find(": ");
   if (colon != std::string::npos) what.erase(0, colon + 2);
-  std::replace_if(what.begin(), what.end(), [](char c) { return c == '\n' || c == '\t'; }, ' ');
+  std::replace_if(
+      what.begin(), what.end(), [](char c) { return c == '\n' || c == '\t'; }, ' ');
   const auto end = what.find_last_not_of(' ');
   return end == std::string::npos ? what : what.substr(0, end + 1);
 }
@@ -116,9 +121,9 @@ std::vector<std::string> openni2DeviceUris() {
 }
 
 OpenNI2Source::OpenNI2Source(std::string uri, OpenNI2Options options, StateCallback on_state)
-    : SupervisedSource(
-          [uri, mode = depthMode(options)](LatestFrame& sink) { return std::make_unique<GrabberStream>(uri, mode, sink); },
-          options.supervisor, std::move(on_state)),
+    : SupervisedSource([uri, mode = depthMode(options)](
+                           LatestFrame& sink) { return std::make_unique<GrabberStream>(uri, mode, sink); },
+                       options.supervisor, std::move(on_state)),
       uri_(std::move(uri)) {}
 
 }  // namespace baxter_guard::io

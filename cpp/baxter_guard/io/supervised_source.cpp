@@ -19,10 +19,14 @@ std::string seconds(double s) {
 
 const char* toString(SourceState state) {
   switch (state) {
-    case SourceState::Stopped: return "stopped";
-    case SourceState::Connecting: return "connecting";
-    case SourceState::Streaming: return "streaming";
-    case SourceState::Lost: return "lost";
+    case SourceState::Stopped:
+      return "stopped";
+    case SourceState::Connecting:
+      return "connecting";
+    case SourceState::Streaming:
+      return "streaming";
+    case SourceState::Lost:
+      return "lost";
   }
   return "unknown";
 }
@@ -31,8 +35,9 @@ SupervisedSource::SupervisedSource(DeviceOpener open, SupervisorOptions options,
     : open_(std::move(open)), options_(options), on_state_(std::move(on_state)) {
   const auto& o = options_;
   if (!(o.lost_after_s > 0 && o.poll_s > 0 && o.backoff_initial_s > 0 && o.backoff_max_s >= o.backoff_initial_s))
-    throw std::invalid_argument("SupervisorOptions: need lost_after_s > 0, poll_s > 0 and "
-                                "0 < backoff_initial_s <= backoff_max_s");
+    throw std::invalid_argument(
+        "SupervisorOptions: need lost_after_s > 0, poll_s > 0 and "
+        "0 < backoff_initial_s <= backoff_max_s");
 }
 
 SupervisedSource::~SupervisedSource() { stop(); }

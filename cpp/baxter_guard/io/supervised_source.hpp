@@ -44,7 +44,7 @@ struct SupervisorOptions {
   double lost_after_s = 2.0;       ///< no frame for this long = device lost
   double backoff_initial_s = 0.5;  ///< first reconnect delay, doubled after every failed attempt
   double backoff_max_s = 8.0;
-  double poll_s = 0.05;            ///< how often the supervisor checks the device
+  double poll_s = 0.05;  ///< how often the supervisor checks the device
 };
 
 struct SourceStats {

@@ -86,8 +86,7 @@ RobotModel RobotModel::fromUrdfString(const std::string& urdf_xml) {
 
 int RobotModel::frameIndex(const std::string& frame) const {
   const auto it = frame_index_.find(frame);
-  if (it == frame_index_.end())
-    throw std::invalid_argument("robot '" + name_ + "' has no link frame '" + frame + "'");
+  if (it == frame_index_.end()) throw std::invalid_argument("robot '" + name_ + "' has no link frame '" + frame + "'");
   return it->second;
 }
 

@@ -8,7 +8,8 @@ namespace baxter_guard {
 SkeletonModel::SkeletonModel(const RobotModel& robot, SkeletonDefinition definition, double spacing_m)
     : definition_(std::move(definition)), spacing_m_(spacing_m), frame_count_(robot.frameNames().size()) {
   if (!(spacing_m > 0.0) || !std::isfinite(spacing_m))
-    throw std::invalid_argument("skeleton spacing must be a positive number of metres, got " + std::to_string(spacing_m));
+    throw std::invalid_argument("skeleton spacing must be a positive number of metres, got " +
+                                std::to_string(spacing_m));
   auto resolve = [&robot](const SkeletonPoint& p, const std::string& where) {
     if (!p.offset.allFinite()) throw std::invalid_argument(where + ": offset is not finite");
     try {

@@ -40,16 +40,16 @@ struct SkeletonDefinition {
 
 /// The skeleton at one configuration, in the camera frame. Buffers are reused across compute() calls.
 struct Skeleton {
-  Eigen::Matrix3Xd segment_start_camera;   // X_i of each segment
-  Eigen::Matrix3Xd segment_end_camera;     // X_{i+1} of each segment
-  std::vector<std::int8_t> segment_arm;    // Arm of each segment
+  Eigen::Matrix3Xd segment_start_camera;  // X_i of each segment
+  Eigen::Matrix3Xd segment_end_camera;    // X_{i+1} of each segment
+  std::vector<std::int8_t> segment_arm;   // Arm of each segment
   std::vector<std::uint8_t> segment_movable;
-  std::vector<std::int32_t> segment_first_point;  // index of the segment's j = 0 point in points_camera
-  std::vector<std::int32_t> segment_divisions;    // m of eq. 5 for the segment
-  std::vector<std::uint8_t> segment_closes_chain; // 1 if the segment also holds its j = m point
-  Eigen::Matrix3Xd points_camera;          // interpolation points x_k (eq. 5)
-  std::vector<std::int32_t> point_segment; // segment of each x_k
-  Eigen::Matrix<double, 3, 2> end_effectors_camera;  // columns: left, right
+  std::vector<std::int32_t> segment_first_point;         // index of the segment's j = 0 point in points_camera
+  std::vector<std::int32_t> segment_divisions;           // m of eq. 5 for the segment
+  std::vector<std::uint8_t> segment_closes_chain;        // 1 if the segment also holds its j = m point
+  Eigen::Matrix3Xd points_camera;                        // interpolation points x_k (eq. 5)
+  std::vector<std::int32_t> point_segment;               // segment of each x_k
+  Eigen::Matrix<double, 3, 2> end_effectors_camera;      // columns: left, right
   Eigen::Matrix<double, 3, 2> end_effector_axes_camera;  // the end-effector frames' z (approach) axes, unit
 };
 

@@ -72,7 +72,8 @@ void classifySuperpixels(const RoiPoints& points, const std::vector<std::int32_t
     }
     const Eigen::Vector3d mean(means[3 * j], means[3 * j + 1], means[3 * j + 2]);
     // Eq. 11: a mean nearer than d_pd to an end-effector is the object to operate.
-    if ((mean - end_effectors.col(0)).norm() < object_radius_m || (mean - end_effectors.col(1)).norm() < object_radius_m) {
+    if ((mean - end_effectors.col(0)).norm() < object_radius_m ||
+        (mean - end_effectors.col(1)).norm() < object_radius_m) {
       superpixel_labels[j] = kObject;
       continue;
     }

@@ -74,7 +74,8 @@ double RobotSurface::distance(const Eigen::Vector3d& p, Eigen::Vector3d& surface
   } else {
     Eigen::Vector3f nearest;
     best = distanceToSegments(*segments, *segment_ids, static_cast<float>(p.x()), static_cast<float>(p.y()),
-                              static_cast<float>(p.z()), &nearest) - neighbourhood_radius;
+                              static_cast<float>(p.z()), &nearest) -
+           neighbourhood_radius;
     centre = nearest.cast<double>();
     radius = neighbourhood_radius;
     sphere = -1;

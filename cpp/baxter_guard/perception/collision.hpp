@@ -28,19 +28,20 @@ struct FreeSpace {
   /// free ones, such as a projector shadow, is crossed; one before an occupied sample is not), or to
   /// the deepest sample. `surface` gets that point. Where the sphere's surface point is not seen
   /// through this is the sphere distance |p - x_k| - r_k itself.
-  double carvedDistance(const Eigen::Vector3d& p, const Eigen::Vector3d& centre, double radius, Eigen::Vector3d& surface) const;
+  double carvedDistance(const Eigen::Vector3d& p, const Eigen::Vector3d& centre, double radius,
+                        Eigen::Vector3d& surface) const;
 };
 
 /// The robot model an obstacle point is measured against: spheres (proposed) or the fixed-radius
 /// neighbourhood of the movable segments (previous method).
 struct RobotSurface {
-  const Eigen::Matrix3Xd* centres = nullptr;      // x_k, proposed method
-  const std::vector<double>* radii = nullptr;     // r*_k
+  const Eigen::Matrix3Xd* centres = nullptr;   // x_k, proposed method
+  const std::vector<double>* radii = nullptr;  // r*_k
   const std::vector<std::int32_t>* spheres = nullptr;
   const std::vector<SegmentF>* segments = nullptr;  // previous method
   const std::vector<std::int32_t>* segment_ids = nullptr;
   double neighbourhood_radius = 0.0;
-  const FreeSpace* free_space = nullptr;  // guard method: spheres carved by the depth image
+  const FreeSpace* free_space = nullptr;       // guard method: spheres carved by the depth image
   static constexpr int kCarvedCandidates = 4;  // the nearest spheres of a point that are carved
 
   /// Signed distance from p to the model's surface; `surface` gets the model point towards p.

@@ -23,8 +23,8 @@ void validate(const PipelineConfig& c) {
   require(c.sphere_filter >= 0 && c.sphere_filter < 1, "sphere_filter", c.sphere_filter, "in [0, 1)");
   require(c.sphere_min_points >= 1, "sphere_min_points", c.sphere_min_points, ">= 1");
   require(c.sphere_initial_radius_m >= 0, "sphere_initial_radius_m", c.sphere_initial_radius_m, ">= 0");
-  require(c.sphere_radius_quantile > 0 && c.sphere_radius_quantile <= 1, "sphere_radius_quantile", c.sphere_radius_quantile,
-          "in (0, 1]");
+  require(c.sphere_radius_quantile > 0 && c.sphere_radius_quantile <= 1, "sphere_radius_quantile",
+          c.sphere_radius_quantile, "in (0, 1]");
   require(c.object_radius_m > 0, "object_radius_m", c.object_radius_m, "> 0");
   require(c.obstacle_radius_m > 0, "obstacle_radius_m", c.obstacle_radius_m, "> 0");
   require(c.collision_filter >= 0 && c.collision_filter < 1, "collision_filter", c.collision_filter, "in [0, 1)");

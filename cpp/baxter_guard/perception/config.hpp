@@ -25,20 +25,20 @@ enum class Stages { Core = 0, PclPrimitives = 1 };
 struct PipelineConfig {
   Method method = Method::Proposed;
   Stages stages = Stages::Core;
-  double roi_radius_m = 0.4;         // r_ROI (eq. 7)
-  int superpixels = 30;              // k_s (eq. 8)
+  double roi_radius_m = 0.4;  // r_ROI (eq. 7)
+  int superpixels = 30;       // k_s (eq. 8)
   int kmeans_max_iterations = 10;
   int kmeans_seed_iterations = 100;  // guard method: the first frame's k-means runs to convergence, at most this
   double kmeans_tolerance_m = 1e-4;
-  double robot_threshold_m = 0.10;   // d_TH (eq. 9), by Remark 5's rule on Baxter seen from the front and the side
-  double sphere_filter = 0.9;        // k_fr (eq. 10)
-  int sphere_min_points = 20;        // T_k
+  double robot_threshold_m = 0.10;  // d_TH (eq. 9), by Remark 5's rule on Baxter seen from the front and the side
+  double sphere_filter = 0.9;       // k_fr (eq. 10)
+  int sphere_min_points = 20;       // T_k
   double sphere_initial_radius_m = 0.0;
   double sphere_radius_quantile = 0.75;  // r_k: this quantile of |p - x_k| (1 = the paper's max)
-  double object_radius_m = 0.3;      // d_pd (eq. 11)
-  double obstacle_radius_m = 0.3;    // d_obs (eq. 12)
-  double collision_filter = 0.7;     // k_fo (eq. 13)
-  double previous_radius_m = 0.165;  // ref. [15]: ROI points this near the skeleton are robot
+  double object_radius_m = 0.3;          // d_pd (eq. 11)
+  double obstacle_radius_m = 0.3;        // d_obs (eq. 12)
+  double collision_filter = 0.7;         // k_fo (eq. 13)
+  double previous_radius_m = 0.165;      // ref. [15]: ROI points this near the skeleton are robot
 
   // The guard method: each rule can be switched off on its own (the evaluation's ablation rows).
   bool surface_obstacles = true;      // obstacles by their nearest points to the sphere surfaces (eq. 13's measure)

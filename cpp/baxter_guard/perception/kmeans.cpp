@@ -119,7 +119,7 @@ void ContinuousKMeans::cluster(const RoiPoints& points, std::vector<std::int32_t
   const int iterations = seeding ? seed_iterations_ : max_iterations_;
   for (int it = 0; it < iterations; ++it) {
     ++last_iterations_;
-    assign(points, labels);                      // eq. 8: nearest mean
+    assign(points, labels);  // eq. 8: nearest mean
     reseedEmpty(points, labels);
     if (updateMeans(points, labels) <= tolerance_m_) break;  // means = centroids of the sets S_i
   }

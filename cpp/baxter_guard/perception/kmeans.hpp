@@ -41,7 +41,7 @@ class ContinuousKMeans {
   int last_iterations_ = 0;
   std::vector<float> means_;
   std::vector<std::int64_t> sizes_;
-  std::vector<float> distance2_;   // per point: squared distance to its mean
+  std::vector<float> distance2_;  // per point: squared distance to its mean
   std::vector<double> sums_;
 };
 

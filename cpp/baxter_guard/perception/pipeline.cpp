@@ -27,8 +27,9 @@ Pipeline::Pipeline(const RobotModel& robot, const SkeletonModel& skeleton, const
       kmeans_((validate(config), config.superpixels), config.kmeans_max_iterations, config.kmeans_tolerance_m,
               config.method == Method::Guard ? config.kmeans_seed_iterations : config.kmeans_max_iterations),
       pcl_kmeans_(config.superpixels),
-      spheres_(config.sphere_filter, config.sphere_min_points, config.sphere_initial_radius_m, config.sphere_radius_quantile,
-               config.envelope_quantile, config.method == Method::Guard && config.seed_spheres),
+      spheres_(config.sphere_filter, config.sphere_min_points, config.sphere_initial_radius_m,
+               config.sphere_radius_quantile, config.envelope_quantile,
+               config.method == Method::Guard && config.seed_spheres),
       filters_{CollisionFilter(config.collision_filter, config.method == Method::Guard ? config.jump_reset_m : 0.0),
                CollisionFilter(config.collision_filter, config.method == Method::Guard ? config.jump_reset_m : 0.0)},
       noise_{config.noise_sigma_a_m, config.noise_sigma_b_per_m, config.margin_sigmas, config.margin_min_m} {
@@ -105,7 +106,8 @@ void Pipeline::process(const std::uint16_t* depth, const Eigen::VectorXd& q, dou
     out.sphere_counts = spheres_.counts();
   } else {
     out.timings_ms.emplace_back("superpixels", elapsedMs(lap));
-    classifyPrevious(roi_, roi_filter_.segments(), links_, config_.previous_radius_m, config_.roi_radius_m, point_labels_);
+    classifyPrevious(roi_, roi_filter_.segments(), links_, config_.previous_radius_m, config_.roi_radius_m,
+                     point_labels_);
     out.timings_ms.emplace_back("self_identification", elapsedMs(lap));
     out.superpixel_means.clear();
     out.superpixel_sizes.clear();
@@ -143,7 +145,8 @@ void Pipeline::process(const std::uint16_t* depth, const Eigen::VectorXd& q, dou
       surface.segment_ids = &links_.segments[arm];
       surface.neighbourhood_radius = config_.previous_radius_m;
     }
-    collisionPair(roi_, point_labels_, arm, surface, filters_[arm], out.arms[arm], guard && config_.conservative_distance, t);
+    collisionPair(roi_, point_labels_, arm, surface, filters_[arm], out.arms[arm],
+                  guard && config_.conservative_distance, t);
   }
   out.timings_ms.emplace_back("collision", elapsedMs(lap));
   out.timings_ms.emplace_back("total", std::chrono::duration<double, std::milli>(Clock::now() - start).count());

@@ -30,8 +30,12 @@ void RoiFilter::setSkeleton(const Skeleton& skeleton, double roi_radius_m) {
     const Eigen::Vector3d a = skeleton.segment_start_camera.col(s), b = skeleton.segment_end_camera.col(s);
     const Eigen::Vector3d d = b - a;
     const double length2 = d.squaredNorm();
-    segments_[s] = {static_cast<float>(a.x()), static_cast<float>(a.y()), static_cast<float>(a.z()),
-                    static_cast<float>(d.x()), static_cast<float>(d.y()), static_cast<float>(d.z()),
+    segments_[s] = {static_cast<float>(a.x()),
+                    static_cast<float>(a.y()),
+                    static_cast<float>(a.z()),
+                    static_cast<float>(d.x()),
+                    static_cast<float>(d.y()),
+                    static_cast<float>(d.z()),
                     length2 > 0 ? static_cast<float>(1.0 / length2) : 0.0f};
     last_division_[s] = skeleton.segment_closes_chain[s] ? divisions_[s] : divisions_[s] - 1;
     max_step = std::max(max_step, std::sqrt(length2) / divisions_[s]);
@@ -53,8 +57,11 @@ void RoiFilter::setSkeleton(const Skeleton& skeleton, double roi_radius_m) {
     const Eigen::Vector3d a = skeleton.segment_start_camera.col(s), b = skeleton.segment_end_camera.col(s);
     int from[3], to[3];
     for (int axis = 0; axis < 3; ++axis) {
-      from[axis] = std::max(0, static_cast<int>(std::floor((std::min(a[axis], b[axis]) - list_radius - origin_[axis]) / cell_)));
-      to[axis] = std::min(dims_[axis] - 1, static_cast<int>(std::floor((std::max(a[axis], b[axis]) + list_radius - origin_[axis]) / cell_)));
+      from[axis] =
+          std::max(0, static_cast<int>(std::floor((std::min(a[axis], b[axis]) - list_radius - origin_[axis]) / cell_)));
+      to[axis] =
+          std::min(dims_[axis] - 1,
+                   static_cast<int>(std::floor((std::max(a[axis], b[axis]) + list_radius - origin_[axis]) / cell_)));
     }
     for (int i = from[0]; i <= to[0]; ++i)
       for (int j = from[1]; j <= to[1]; ++j)
@@ -64,7 +71,9 @@ void RoiFilter::setSkeleton(const Skeleton& skeleton, double roi_radius_m) {
           const double centre_distance = std::sqrt(segmentDistance2(seg, cx, cy, cz));
           if (centre_distance > list_radius) continue;
           const std::int32_t cell = (i * dims_[1] + j) * dims_[2] + k;
-          scratch_.push_back({cell, {static_cast<float>(std::max(0.0, centre_distance - half_diagonal)), static_cast<std::int32_t>(s)}});
+          scratch_.push_back(
+              {cell,
+               {static_cast<float>(std::max(0.0, centre_distance - half_diagonal)), static_cast<std::int32_t>(s)}});
         }
   }
   // Counting sort by cell, then each cell's list nearest-first so that queries can stop early.
@@ -78,7 +87,9 @@ void RoiFilter::setSkeleton(const Skeleton& skeleton, double roi_radius_m) {
   for (const auto& [cell, entry] : scratch_) entries_[fill[cell]++] = entry;
   for (std::size_t c = 0; c < cells; ++c)
     std::sort(entries_.begin() + cell_start_[c], entries_.begin() + cell_start_[c + 1],
-              [](const Entry& l, const Entry& r) { return l.lower_bound < r.lower_bound || (l.lower_bound == r.lower_bound && l.segment < r.segment); });
+              [](const Entry& l, const Entry& r) {
+                return l.lower_bound < r.lower_bound || (l.lower_bound == r.lower_bound && l.segment < r.segment);
+              });
 }
 
 bool RoiFilter::query(float px, float py, float pz, float& distance, std::int32_t& segment, std::int32_t& nearest,
@@ -94,7 +105,7 @@ bool RoiFilter::query(float px, float py, float pz, float& distance, std::int32_
   for (std::int32_t e = cell_start_[cell]; e < cell_start_[cell + 1]; ++e) {
     const Entry& entry = entries_[e];
     const float lb2 = entry.lower_bound * entry.lower_bound;
-    if (lb2 >= best2 && lb2 >= best_point2) break;      // nothing later can be nearer
+    if (lb2 >= best2 && lb2 >= best_point2) break;         // nothing later can be nearer
     if (lb2 >= radius2 && best2 >= radius2) return false;  // not in the ROI (eq. 7)
     const SegmentF& s = segments_[entry.segment];
     const float t = segmentParameter(s, px, py, pz);

@@ -7,9 +7,9 @@ namespace baxter_guard {
 
 /// A skeleton segment in single precision with its precomputed direction, for the hot loops.
 struct SegmentF {
-  float ax, ay, az;     // start X_i
-  float dx, dy, dz;     // X_{i+1} - X_i
-  float inv_length2;    // 1 / |X_{i+1} - X_i|^2, 0 for a degenerate segment
+  float ax, ay, az;   // start X_i
+  float dx, dy, dz;   // X_{i+1} - X_i
+  float inv_length2;  // 1 / |X_{i+1} - X_i|^2, 0 for a degenerate segment
 };
 
 /// Parameter of the point of the segment's line nearest p (unclamped: <0 before a, >1 beyond b).

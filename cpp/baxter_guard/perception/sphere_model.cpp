@@ -43,7 +43,8 @@ void SphereModel::update(const RoiPoints& points, const std::vector<std::uint8_t
   fill_.assign(offsets_.begin(), offsets_.end() - 1);
   distances_.resize(static_cast<std::size_t>(offsets_[k]));
   for (std::size_t i = 0; i < points.size(); ++i)
-    if (is_robot[i]) distances_[static_cast<std::size_t>(fill_[points.nearest_point[i]]++)] = points.nearest_point_distance[i];
+    if (is_robot[i])
+      distances_[static_cast<std::size_t>(fill_[points.nearest_point[i]]++)] = points.nearest_point_distance[i];
   for (std::size_t s = 0; s < k; ++s) {
     const std::int64_t n = counts_[s];
     if (n == 0) continue;

@@ -30,8 +30,8 @@ bool insideAnyEnvelope(const RoiPoints& points, std::size_t i, const SphereView&
 }  // namespace
 
 void refineRobot(const RoiPoints& points, const std::vector<std::int32_t>& cluster,
-                 const std::vector<std::int8_t>& superpixel_labels, const SphereView& spheres,
-                 const DepthNoise& noise, bool refine, bool union_of_spheres, PointLabels& out) {
+                 const std::vector<std::int8_t>& superpixel_labels, const SphereView& spheres, const DepthNoise& noise,
+                 bool refine, bool union_of_spheres, PointLabels& out) {
   const std::size_t n = points.size();
   out.model.assign(out.robot.begin(), out.robot.end());
   if (!refine || spheres.updates->empty()) return;
@@ -58,9 +58,8 @@ void refineRobot(const RoiPoints& points, const std::vector<std::int32_t>& clust
 }
 
 void holdBeyondTool(const RoiPoints& points, const std::vector<std::int32_t>& cluster,
-                    const std::vector<std::int8_t>& superpixel_labels, const Skeleton& skeleton,
-                    const ArmLinks& links, const DepthNoise& noise, double contact_m, SurfaceBuffers& buffers,
-                    PointLabels& out) {
+                    const std::vector<std::int8_t>& superpixel_labels, const Skeleton& skeleton, const ArmLinks& links,
+                    const DepthNoise& noise, double contact_m, SurfaceBuffers& buffers, PointLabels& out) {
   const std::size_t n = points.size(), k = superpixel_labels.size();
   std::vector<std::int8_t>& beyond = buffers.beyond;
   std::vector<float>& nearest2 = buffers.beyond_nearest2;
@@ -84,7 +83,8 @@ void holdBeyondTool(const RoiPoints& points, const std::vector<std::int32_t>& cl
   }
   const auto contact2 = static_cast<float>(contact_m * contact_m);
   for (std::size_t i = 0; i < n; ++i)
-    if (beyond[i] && nearest2[2 * static_cast<std::size_t>(cluster[i]) + static_cast<std::size_t>(beyond[i] - 1)] < contact2)
+    if (beyond[i] &&
+        nearest2[2 * static_cast<std::size_t>(cluster[i]) + static_cast<std::size_t>(beyond[i] - 1)] < contact2)
       out.label[i] = kObject;
 }
 
@@ -126,7 +126,8 @@ void surfaceObstacles(const RoiPoints& points, const std::vector<std::int32_t>& 
     for (int arm = 0; arm < 2; ++arm) {
       // delta_a(p) < d_obs for some sphere of the arm's movable links.
       for (const std::int32_t s : links.spheres[arm]) {
-        const float dx = points.x[i] - centres(0, s), dy = points.y[i] - centres(1, s), dz = points.z[i] - centres(2, s);
+        const float dx = points.x[i] - centres(0, s), dy = points.y[i] - centres(1, s),
+                    dz = points.z[i] - centres(2, s);
         const float reach = d_obs + static_cast<float>((*spheres.radii)[s]);
         if (dx * dx + dy * dy + dz * dz < reach * reach) {
           out.arms[i] |= static_cast<std::uint8_t>(1u << arm);

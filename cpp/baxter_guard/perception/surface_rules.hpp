@@ -36,11 +36,11 @@ struct SphereView {
 
 /// Per-frame scratch of requireObjectContact and surfaceObstacles, reused across frames.
 struct SurfaceBuffers {
-  std::vector<float> nearest2;                     // per superpixel: squared distance to an end-effector
-  std::vector<float> beyond_nearest2;              // per superpixel and arm: of its points beyond the tool
-  std::vector<std::int8_t> beyond;                 // per point: 1 + the arm whose tool it lies beyond, or 0
-  std::array<std::vector<std::int32_t>, 2> near;   // per arm and superpixel: points within d_obs
-  Eigen::Matrix3Xf centres;                        // x_k in single precision
+  std::vector<float> nearest2;                    // per superpixel: squared distance to an end-effector
+  std::vector<float> beyond_nearest2;             // per superpixel and arm: of its points beyond the tool
+  std::vector<std::int8_t> beyond;                // per point: 1 + the arm whose tool it lies beyond, or 0
+  std::array<std::vector<std::int32_t>, 2> near;  // per arm and superpixel: points within d_obs
+  Eigen::Matrix3Xf centres;                       // x_k in single precision
 };
 
 /// Robot points, before the sphere update (uses the previous frame's model). In a robot superpixel
@@ -53,8 +53,8 @@ struct SurfaceBuffers {
 /// sphere model: the robot points of robot superpixels only, so an envelope never grows from what
 /// it absorbed. With `refine` false the paper's labels stand and `out.model` = `out.robot`.
 void refineRobot(const RoiPoints& points, const std::vector<std::int32_t>& cluster,
-                 const std::vector<std::int8_t>& superpixel_labels, const SphereView& spheres,
-                 const DepthNoise& noise, bool refine, bool union_of_spheres, PointLabels& out);
+                 const std::vector<std::int8_t>& superpixel_labels, const SphereView& spheres, const DepthNoise& noise,
+                 bool refine, bool union_of_spheres, PointLabels& out);
 
 /// The object held in the gripper, which a robot superpixel absorbs (it touches the gripper) and
 /// which is within d_TH of the skeleton: nothing of the robot lies beyond its end-effector frame
@@ -64,9 +64,8 @@ void refineRobot(const RoiPoints& points, const std::vector<std::int32_t>& clust
 /// of one superpixel are the object to operate (kObject) when the nearest of them is within
 /// `contact_m` of the end-effector, as the contact rule asks of eq. 11's object; otherwise other.
 void holdBeyondTool(const RoiPoints& points, const std::vector<std::int32_t>& cluster,
-                    const std::vector<std::int8_t>& superpixel_labels, const Skeleton& skeleton,
-                    const ArmLinks& links, const DepthNoise& noise, double contact_m, SurfaceBuffers& buffers,
-                    PointLabels& out);
+                    const std::vector<std::int8_t>& superpixel_labels, const Skeleton& skeleton, const ArmLinks& links,
+                    const DepthNoise& noise, double contact_m, SurfaceBuffers& buffers, PointLabels& out);
 
 /// Eq. 11 held to contact: an object superpixel whose nearest point is `contact_m` or farther from
 /// both end-effectors is not the object (its label becomes kOther, its points candidates).
