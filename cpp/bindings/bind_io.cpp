@@ -196,7 +196,8 @@ void bindIo(py::module_& m) {
       .def(py::init([](const std::string& uri, const OpenNI2Options& options, const py::object& on_state) {
              return SourceHolder<OpenNI2Source>(new PyOpenNI2(uri, options, stateCallback(on_state)));
            }),
-           py::arg("uri") = "", py::arg("options") = OpenNI2Options(), py::arg("on_state") = py::none(),
+           py::arg("uri") = "", py::arg_v("options", OpenNI2Options(), "OpenNI2Options()"),
+           py::arg("on_state") = py::none(),
            "uri: '' (any device), '#N', a device URI or a .oni path; on_state(state, reason) on every change.")
       .def_property_readonly("uri", [](const PyOpenNI2& s) { return s.source.uri(); });
   bindSourceMethods(openni2);
@@ -220,7 +221,7 @@ void bindIo(py::module_& m) {
       .def(py::init([](const FreenectOptions& options, const py::object& on_state) {
              return SourceHolder<FreenectSource>(new PyFreenect(options, stateCallback(on_state)));
            }),
-           py::arg("options") = FreenectOptions(), py::arg("on_state") = py::none(),
+           py::arg_v("options", FreenectOptions(), "FreenectOptions()"), py::arg("on_state") = py::none(),
            "on_state(state, reason) on every change; ValueError for a negative device index.")
       .def_property_readonly("device_index", [](const PyFreenect& s) { return s.source.options().device_index; });
   bindSourceMethods(freenect);
