@@ -3,9 +3,12 @@
 Reads one JSON command a line on stdin and answers each with one line `@@ <json>` on stdout
 (other stdout lines are rospy's own logging):
   {"op": "advertise", "topic", "type"}             publisher; answers once a subscriber is connected
-  {"op": "publish", "topic", "fields"}             publish a message built from fields (see build)
+  {"op": "publish", "topic", "fields"}             publish a message built from fields (see build);
+                                                   answers with `at`, the instant it was handed to rospy
   {"op": "subscribe", "topic", "type"}             answers once connected to a publisher
-  {"op": "received", "topic", "count", "timeout"}  the first `count` messages on topic, as dicts
+  {"op": "received", "topic", "count", "timeout"}  the first `count` messages on topic, as dicts, and
+                                                   `arrivals`, the instant each reached its callback
+Instants are time.monotonic() seconds, one clock for every process of the machine (CLOCK_MONOTONIC).
 """
 
 from __future__ import annotations
@@ -73,8 +76,9 @@ def main() -> None:
 
     def record(topic):
         def callback(msg):
+            arrived = time.monotonic()
             with lock:
-                received[topic].append(to_plain(msg))
+                received[topic].append((arrived, to_plain(msg)))
                 lock.notify_all()
         return callback
 
@@ -87,8 +91,10 @@ def main() -> None:
             answer = {"ok": wait_connected(publishers[topic][1])}
         elif op == "publish":
             cls, publisher = publishers[topic]
-            publisher.publish(build(cls, command["fields"]))
-            answer = {"ok": True}
+            message = build(cls, command["fields"])
+            at = time.monotonic()
+            publisher.publish(message)
+            answer = {"ok": True, "at": at}
         elif op == "subscribe":
             received[topic] = []
             subscribers[topic] = rospy.Subscriber(topic, message_class(command["type"]), record(topic), queue_size=100)
@@ -96,8 +102,10 @@ def main() -> None:
         elif op == "received":
             with lock:
                 lock.wait_for(lambda: len(received[topic]) >= command["count"], timeout=command["timeout"])
-                answer = {"ok": len(received[topic]) >= command["count"], "messages": received[topic][: command["count"]]}
+                taken = received[topic][: command["count"]]
                 del received[topic][: command["count"]]
+                answer = {"ok": len(taken) >= command["count"], "messages": [m for _, m in taken],
+                          "arrivals": [t for t, _ in taken]}
         else:
             answer = {"ok": False, "error": f"unknown op {op!r}"}
         sys.stdout.write("@@ " + json.dumps(answer) + "\n")

@@ -9,6 +9,8 @@ from pathlib import Path
 import numpy as np
 import pytest
 import typer.main
+from scipy.optimize import least_squares
+from scipy.spatial.transform import Rotation
 from typer.testing import CliRunner
 
 import baxter_guard.cli.calibrate  # noqa: F401  (registers the subcommand on app)
@@ -122,16 +124,48 @@ def test_exact4_on_noisy_pairs_is_rigid_with_honest_residuals():
     camera = apply(T_TRUE, base) + np.random.default_rng(1).normal(0.0, SIGMA_M, size=base.shape)
     result = calibrate(base, camera, method="exact4")
     assert_rigid(result.T_camera_base)
+    # Near the true pose: 4 pairs have no redundancy, so over draws of this noise the error is
+    # 17 mm / 2.1 degrees at the median and below 5 cm / 4.2 degrees in 99 % (this draw: 3 mm / 0.4 degrees).
+    assert np.linalg.norm(result.T_camera_base[:3, 3] - T_TRUE[:3, 3]) < 0.05
+    assert rotation_error_deg(result.T_camera_base[:3, :3], T_TRUE[:3, :3]) < 5.0
     assert result.rms_m > 1e-4
     np.testing.assert_allclose(result.residuals_m, np.linalg.norm(apply(result.T_camera_base, base) - camera, axis=1))
 
 
-def test_reflected_camera_points_still_give_a_rotation():
+def best_rigid_fit(base: np.ndarray, camera: np.ndarray) -> tuple[np.ndarray, float]:
+    """The least-squares rigid fit by numerical minimisation over rotation vector and translation
+    from 24 starting rotations (independent of the SVD): (T, rms)."""
+    def residuals(x: np.ndarray) -> np.ndarray:
+        return (base @ Rotation.from_rotvec(x[:3]).as_matrix().T + x[3:] - camera).ravel()
+
+    best = None
+    for start in Rotation.random(24, random_state=5).as_rotvec():
+        fit = least_squares(residuals, np.concatenate([start, camera.mean(axis=0) - base.mean(axis=0)]),
+                            xtol=1e-15, ftol=1e-15, gtol=1e-15)
+        if best is None or fit.cost < best.cost:
+            best = fit
+    T = np.eye(4)
+    T[:3, :3], T[:3, 3] = Rotation.from_rotvec(best.x[:3]).as_matrix(), best.x[3:]
+    return T, math.sqrt(2.0 * best.cost / len(base))
+
+
+def test_reflected_camera_points_give_the_best_rotation():
     base = reach_points(6)
-    camera = apply(T_TRUE, base) * np.array([1.0, 1.0, -1.0])  # a mirror image: no rotation fits
-    for method in ("rigid", "exact4"):
-        n = 6 if method == "rigid" else 4
-        assert_rigid(calibrate(base[:n], camera[:n], method=method).T_camera_base)
+    mirror = np.diag([1.0, 1.0, -1.0])
+    camera = apply(T_TRUE, base) @ mirror  # a mirror image: no rotation fits exactly
+    # rigid: the least-squares rotation and translation, as a numerical minimisation finds them
+    rigid = calibrate(base, camera, method="rigid")
+    assert_rigid(rigid.T_camera_base)
+    T_best, rms_best = best_rigid_fit(base, camera)
+    assert rigid.rms_m == pytest.approx(rms_best, abs=1e-9)
+    np.testing.assert_allclose(rigid.T_camera_base, T_best, atol=1e-6)
+    # exact4: eq. 4 fits the mirror map A = M R_true exactly; every rotation nearest an orthogonal
+    # A with det -1 (A times a reflection) is 2 from it in the Frobenius norm, and the translation
+    # takes the base centroid to the camera centroid
+    exact = calibrate(base[:4], camera[:4], method="exact4").T_camera_base
+    assert_rigid(exact)
+    assert np.linalg.norm(exact[:3, :3] - mirror @ T_TRUE[:3, :3]) == pytest.approx(2.0, abs=1e-9)
+    np.testing.assert_allclose(apply(exact, base[:4].mean(axis=0)[None])[0], camera[:4].mean(axis=0), atol=1e-12)
 
 
 def test_residuals_match_an_independent_recomputation():

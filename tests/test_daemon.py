@@ -85,14 +85,21 @@ class DaemonProcess:
         return code
 
 
-def take(peer: Peer, topic: str, count: int = 1, timeout: float = 5.0) -> list[dict]:
-    """Up to `count` messages received on topic (fewer after timeout; count 10**6 and timeout 0 drain)."""
+def take_timed(peer: Peer, topic: str, count: int = 1, timeout: float = 5.0) -> list[tuple[float, dict]]:
+    """Up to `count` messages received on topic (fewer after timeout; count 10**6 and timeout 0 drain),
+    each with the instant (time.monotonic()) the peer's callback got it."""
     peer.process.stdin.write(json.dumps({"op": "received", "topic": topic, "count": count, "timeout": timeout}) + "\n")
     peer.process.stdin.flush()
     for line in peer.process.stdout:
         if line.startswith("@@ "):
-            return json.loads(line[3:])["messages"]
+            answer = json.loads(line[3:])
+            return list(zip(answer["arrivals"], answer["messages"]))
     raise AssertionError("peer exited")
+
+
+def take(peer: Peer, topic: str, count: int = 1, timeout: float = 5.0) -> list[dict]:
+    """Up to `count` messages received on topic (fewer after timeout; count 10**6 and timeout 0 drain)."""
+    return [message for _, message in take_timed(peer, topic, count, timeout)]
 
 
 def write_inputs(directory: Path, robot: dict, camera: CameraConfig, T_camera_base: np.ndarray) -> list[str]:
@@ -131,93 +138,140 @@ def stale_edge(record: dict) -> bool:
     return record.get("watchdog", {}).get("stale") is True
 
 
-def stream_inputs(peer: Peer, names, until, seconds: float = 10.0, depth: bool = True) -> None:
-    """Zero joint states (and empty SMALL depth images) at about 50 Hz until `until()` or `seconds`."""
-    empty = np.zeros((SMALL.height, SMALL.width), np.uint16)
+ARM_JOINTS = ("s0", "s1", "e0", "e1", "w0", "w1", "w2")
+ZERO_COMMAND = [0.0] * len(ARM_JOINTS)
+STALE_BOUND_S = 0.15  # inputs stopped (or perception hung) to zero velocity on every arm
+
+
+def moving(names):
+    """Joint positions moving away from the zero pose (0.1 rad, then 0.5 rad/s on two joints of each
+    arm): the controllers hold the pose of the frame they resume on, so they command the arms back
+    on every later frame, and a zero command is the watchdog's."""
+    start = time.monotonic()
+    indices = [names.index(name) for name in ("left_s0", "left_e1", "right_s0", "right_e1")]
+
+    def q() -> np.ndarray:
+        positions = np.zeros(len(names))
+        positions[indices] = 0.1 + 0.5 * (time.monotonic() - start)
+        return positions
+
+    return q
+
+
+def publish_inputs(peer: Peer, stamp: float, names, q: np.ndarray, depth: bool = True) -> float:
+    """One joint state (and an empty SMALL depth image) at `stamp`; the instant the peer published
+    the joint state."""
+    at = peer("publish", "/robot/joint_states", fields={"stamp": stamp, "name": list(names), "position": list(q)})["at"]
+    if depth:
+        peer("publish", DEPTH_TOPIC, fields=image_fields(stamp, np.zeros((SMALL.height, SMALL.width), np.uint16), "16UC1"))
+    return at
+
+
+def stream_inputs(peer: Peer, names, until, seconds: float = 10.0, depth: bool = True, q=None) -> None:
+    """Joint states (zero, or q() of `moving`) and empty SMALL depth images at about 50 Hz until
+    `until()` or `seconds`."""
     deadline = time.monotonic() + seconds
     while not until() and time.monotonic() < deadline:
-        stamp = time.time()
-        send_joints(peer, stamp, names, np.zeros(len(names)))
-        if depth:
-            peer("publish", DEPTH_TOPIC, fields=image_fields(stamp, empty, "16UC1"))
+        publish_inputs(peer, time.time(), names, np.zeros(len(names)) if q is None else q(), depth)
         time.sleep(0.02)
 
 
+def first_zero_command(peer: Peer, topic: str, after: float) -> tuple[float, dict]:
+    """The first all-zero JointCommand on topic that arrived after `after` (monotonic), checking
+    that no other command followed it (the arms stay stopped)."""
+    received = [(t, m) for t, m in take_timed(peer, topic, 10**6, 0.0) if t > after]
+    zero = [i for i, (_, m) in enumerate(received) if m["command"] == ZERO_COMMAND]
+    assert zero, f"{topic}: no zero command after the inputs stopped: {[m['command'] for _, m in received]}"
+    assert all(m["command"] == ZERO_COMMAND for _, m in received[zero[0]:]), f"{topic}: commanded again while stale"
+    return received[zero[0]]
+
+
+def assert_commanding(peer: Peer, commands: list[str]) -> None:
+    """Non-zero commands are arriving on every arm (the controllers steer the moving arms back)."""
+    for topic in commands:
+        recent = take(peer, topic, 10**6, 0.0)
+        assert recent and recent[-1]["command"] != ZERO_COMMAND, f"{topic}: {recent[-1:] or 'no command'} while fresh"
+
+
+def assert_stopped_in_time(peer: Peer, commands: list[str], since: float, what: str) -> None:
+    """Every arm got a zero velocity-mode JointCommand for its 7 joints within STALE_BOUND_S of `since`."""
+    for topic in commands:
+        arm = topic.split("/")[3]
+        arrived, command = first_zero_command(peer, topic, since)
+        assert command["mode"] == 2 and command["names"] == [f"{arm}_{j}" for j in ARM_JOINTS]
+        assert arrived - since <= STALE_BOUND_S, f"{arm}: zero velocity {(arrived - since) * 1000:.0f} ms after {what}"
+
+
 def test_watchdog_zero_velocity_and_stale_flag(ros_env, baxter, tmp_path):
+    """The inputs stop at one instant (the peer's publication of the last joint state; the last image
+    follows it): the zero JointCommand reaches the peer on each arm within 150 ms of it, and the
+    stale flag too."""
     names = baxter.joint_names
     args = write_inputs(tmp_path, {"name": "baxter"}, SMALL, default_T_camera_base()) + ["--command"]
     commands = [f"/robot/limb/{arm}/joint_command" for arm in ("left", "right")]
     subscriptions = {"/baxter_guard/stale": "std_msgs/Bool", **{c: "baxter_core_msgs/JointCommand" for c in commands}}
 
     with running(args, ros_env, subscriptions) as (daemon, peer):
-        stream_inputs(peer, names, lambda: daemon.find(fresh_edge) is not None)
-        daemon.wait_for(fresh_edge, timeout=0.1)
-        started = time.monotonic()
-        stream_inputs(peer, names, lambda: time.monotonic() - started > 0.3)
-        assert take(peer, "/baxter_guard/stale", 10**6, 0.0)[-1]["data"] is False
-        assert len(take(peer, commands[0], 10**6, 0.0)) > 0  # the controller commands while fresh
-        metrics = daemon.wait_for(lambda r: r.get("metrics", {}).get("frames", 0) > 0)["metrics"]
-        # stamped by the peer just before publishing: the latency is transport plus processing
-        assert 0 < metrics["processing_ms_p50"] <= metrics["latency_ms_p50"] < 500, metrics
-        take(peer, commands[1], 10**6, 0.0)
+        for attempt in range(2):  # the second time after resuming by itself
+            mark = len(daemon.records)
+            stream_inputs(peer, names, lambda: daemon.find(fresh_edge, mark) is not None)
+            daemon.wait_for(fresh_edge, timeout=0.1, start=mark)
+            started = time.monotonic()
+            q = moving(names)
+            stream_inputs(peer, names, lambda: time.monotonic() - started > 0.3, q=q)
+            assert take(peer, "/baxter_guard/stale", 10**6, 0.0)[-1]["data"] is False
+            assert_commanding(peer, commands)
+            if attempt == 0:
+                metrics = daemon.wait_for(lambda r: r.get("metrics", {}).get("frames", 0) > 0)["metrics"]
+                # stamped by the peer just before publishing: the latency is transport plus processing
+                assert 0 < metrics["processing_ms_p50"] <= metrics["latency_ms_p50"] < 500, metrics
 
-        mark = len(daemon.records)
-        send_joints(peer, time.time(), names, np.zeros(len(names)))  # the last joint state
-        stopped = time.monotonic()
-        stale = take(peer, "/baxter_guard/stale", 1, 1.0)
-        latency = time.monotonic() - stopped
-        assert stale and stale[0]["data"] is True
-        assert latency < 0.15, f"stale flag {latency * 1000:.0f} ms after the joint states stopped"
-        time.sleep(0.1)
-        for topic in commands:
-            arm = topic.split("/")[3]
-            last = take(peer, topic, 10**6, 0.0)[-1]
-            assert last["mode"] == 2 and last["command"] == [0.0] * 7
-            assert last["names"] == [f"{arm}_{j}" for j in ("s0", "s1", "e0", "e1", "w0", "w1", "w2")]
-        record = daemon.wait_for(stale_edge, start=mark)
-        assert "arms stopped" in record["message"]
-        # the images stopped with the joint states: whichever limit is crossed first names the edge
-        assert "newest joint state is" in record["message"] or "no frame processed for" in record["message"]
-
-        mark = len(daemon.records)
-        stream_inputs(peer, names, lambda: daemon.find(fresh_edge, mark) is not None)
-        daemon.wait_for(fresh_edge, timeout=0.1, start=mark)
-        assert take(peer, "/baxter_guard/stale", 1, 1.0)[0]["data"] is False  # (stale again once we stop)
+            mark = len(daemon.records)
+            stopped = publish_inputs(peer, time.time(), names, q())  # the last inputs
+            time.sleep(0.4)
+            assert_stopped_in_time(peer, commands, stopped, "the inputs stopped")
+            flag = [(t, m["data"]) for t, m in take_timed(peer, "/baxter_guard/stale", 10**6, 0.0) if t > stopped]
+            assert flag and flag[0][1] is True and flag[0][0] - stopped <= STALE_BOUND_S, flag
+            record = daemon.wait_for(stale_edge, start=mark)
+            assert "arms stopped" in record["message"]
+            # the images stopped with the joint states: whichever limit is crossed first names the edge
+            assert "newest joint state is" in record["message"] or "no frame processed for" in record["message"]
     assert daemon.process.returncode == 0
 
 
 def test_watchdog_timer_trips_while_the_frame_source_hangs(ros_env, baxter, tmp_path):
     """A driver stuck inside its read blocks the daemon's step while joint states and frames keep
     coming; the watchdog's own timer must stop the arms once perception is 3 frames behind (frames
-    skipped unread, or none processed for 3 frame periods: 100 ms at 30 Hz), stay stale while
-    hung, and the daemon resume by itself after."""
+    skipped unread, or none processed for 3 frame periods: 100 ms at 30 Hz), within 150 ms of the
+    hang on each arm, stay stale while hung, and the daemon resume by itself after."""
     names = baxter.joint_names
     args = write_inputs(tmp_path, {"name": "baxter"}, SMALL, default_T_camera_base()) + ["--command"]
-    command = "/robot/limb/left/joint_command"
-    subscriptions = {"/baxter_guard/stale": "std_msgs/Bool", command: "baxter_core_msgs/JointCommand"}
+    commands = [f"/robot/limb/{arm}/joint_command" for arm in ("left", "right")]
+    subscriptions = {"/baxter_guard/stale": "std_msgs/Bool", **{c: "baxter_core_msgs/JointCommand" for c in commands}}
     with running(args, ros_env, subscriptions, launcher=[str(HANGING_DAEMON)]) as (daemon, peer):
         for attempt in range(2):  # the second time after resuming by itself
             mark = len(daemon.records)
             stream_inputs(peer, names, lambda: daemon.find(fresh_edge, mark) is not None)
             daemon.wait_for(fresh_edge, timeout=0.1, start=mark)
-            stream_inputs(peer, names, lambda: False, 0.2)
+            q = moving(names)
+            stream_inputs(peer, names, lambda: False, 0.3, q=q)
             assert take(peer, "/baxter_guard/stale", 10**6, 0.0)[-1]["data"] is False
-            assert take(peer, command, 10**6, 0.0), "no command while fresh"
+            assert_commanding(peer, commands)
 
             mark = len(daemon.records)
-            daemon.tell("hang")
             hung = time.monotonic()
-            stream_inputs(peer, names, lambda: daemon.find(stale_edge, mark) is not None, 2.0)
-            latency = time.monotonic() - hung
+            daemon.tell("hang")
+            stream_inputs(peer, names, lambda: time.monotonic() - hung > 0.4, q=q)
+            assert_stopped_in_time(peer, commands, hung, "the read hung")
             record = daemon.wait_for(stale_edge, timeout=0.1, start=mark)
             assert "arms stopped" in record["message"], record
             assert "no frame processed for" in record["message"] or "frames behind" in record["message"], record
-            assert latency < 0.2, f"stale {latency * 1000:.0f} ms after the read hung"
             assert take(peer, "/baxter_guard/stale", 10**6, 0.5)[-1]["data"] is True
-            assert take(peer, command, 10**6, 0.0)[-1]["command"] == [0.0] * 7
             mark = len(daemon.records)
-            stream_inputs(peer, names, lambda: False, 0.6)
+            stream_inputs(peer, names, lambda: False, 0.6, q=q)
             assert daemon.find(fresh_edge, mark) is None, "fresh again although no frame was processed"
+            for topic in commands:
+                assert all(m["command"] == ZERO_COMMAND for m in take(peer, topic, 10**6, 0.0)), f"{topic}: commanded while hung"
             daemon.tell("resume")
     assert daemon.process.returncode == 0
 
@@ -241,10 +295,28 @@ def analytic_run(ros_env, test_robot, tmp_path_factory):
         yield Recording.open(root / "recording"), root / "out", daemon, peer
 
 
-def send_frame(peer, t: float, names, q, depth: np.ndarray) -> dict[str, float]:
-    """Joint state then depth image at stamp t; the published distance per arm."""
-    send_joints(peer, t, names, q)
-    time.sleep(0.03)  # the joint state is in before the image that needs it
+ORDER_PROBE = "order_probe"  # a joint the robot lacks: the daemon rejects and counts the message
+
+
+def rejected_joint_states(record: dict) -> int:
+    return record["metrics"]["rejected"].get("joint state", 0)
+
+
+def joint_states_in(daemon: DaemonProcess, peer: Peer, states: list[tuple[float, list[str], np.ndarray]]) -> None:
+    """Publish joint states (stamp, names, positions), then a probe naming an unknown joint, and wait
+    until the daemon's metrics count the probe's rejection: one publisher's messages on one topic
+    arrive in order, so every state before the probe is in the daemon's history by then."""
+    mark = len(daemon.records)
+    before = rejected_joint_states(daemon.wait_for(lambda r: "metrics" in r, start=mark))
+    for stamp, names, q in states:
+        send_joints(peer, stamp, names, q)
+    send_joints(peer, states[-1][0], [*states[-1][1], ORDER_PROBE], [*states[-1][2], 0.0])
+    daemon.wait_for(lambda r: "metrics" in r and rejected_joint_states(r) > before, start=mark)
+
+
+def send_frame(peer, t: float, depth: np.ndarray) -> dict[str, float]:
+    """A depth image at stamp t, whose joint state is in already (joint_states_in); the published
+    distance per arm."""
     peer("publish", DEPTH_TOPIC, fields=image_fields(t, depth, "16UC1"))
     return {arm: take(peer, f"/baxter_guard/{arm}/distance")[0]["data"] for arm in ("left", "right")}
 
@@ -254,7 +326,8 @@ def test_recording_through_the_daemon_matches_guard_step(analytic_run, test_robo
     config = config_from_dict({"robot": {"name": "test_dual_arm", "urdf": str(URDF_DIR / "test_dual_arm.urdf")}})
     guard = recording_guard(recording, config)
     expected = list(iter_results(recording, guard))
-    published = [send_frame(peer, r.t, test_robot.joint_names, r.joints, r.depth) for r in recording]
+    joint_states_in(daemon, peer, [(r.t, test_robot.joint_names, r.joints) for r in recording])
+    published = [send_frame(peer, r.t, r.depth) for r in recording]  # each matched to its own joint state
 
     near = 0
     for (record, result), got in zip(expected, published):
@@ -285,23 +358,30 @@ def test_malformed_messages_are_skipped_and_reported(analytic_run, test_robot):
     recording, _out, daemon, peer = analytic_run
     names, first = test_robot.joint_names, recording.frame(0)
     t = 200.0
+    mark = len(daemon.records)
+    before = daemon.wait_for(lambda r: "metrics" in r, start=mark)["metrics"]  # (the order probes counted so far)
+    before_total = before["rejected_total"]
     send_joints(peer, t, [*names, "bogus_joint"], [*first.joints, 0.0])
     send_joints(peer, t, names, first.joints)
-    mark = len(daemon.records)
 
     def rejected_at_least(n: int) -> dict:
-        return daemon.wait_for(lambda r: "metrics" in r and r["metrics"]["rejected_total"] >= n, start=mark)["metrics"]
+        return daemon.wait_for(lambda r: "metrics" in r and r["metrics"]["rejected_total"] >= before_total + n,
+                               start=mark)["metrics"]
 
     # one image at a time: the depth subscription keeps only the newest message (queue_size=1)
     peer("publish", DEPTH_TOPIC, fields=image_fields(t, np.zeros((ANALYTIC.height, ANALYTIC.width * 3), np.uint8), "rgb8"))
     rejected_at_least(2)
     peer("publish", DEPTH_TOPIC, fields=image_fields(t, np.zeros((10, 10), np.uint16), "16UC1"))
     metrics = rejected_at_least(3)
-    assert metrics["rejected"] == {"joint state": 1, "depth image": 2}
+    assert metrics["rejected"] == {"joint state": before["rejected"].get("joint state", 0) + 1,
+                                   "depth image": before["rejected"].get("depth image", 0) + 2}
     messages = " ".join(r["message"] for r in daemon.records)
-    assert "unknown joints ['bogus_joint']" in messages and "'rgb8' is not one of" in messages  # the bridge logs
-    # the first rejection per input and then at most one a second: the wrong size is only counted
-    got = send_frame(peer, t + 0.01, names, first.joints, first.depth)  # still running
+    # the bridge logs the first rejection per input and then at most one a second (the previous test's
+    # order probe names an unknown joint too), so the wrong size is only counted
+    assert "skipped joint state message" in messages and "unknown joints [" in messages
+    assert "'rgb8' is not one of" in messages
+    send_joints(peer, t + 0.01, names, first.joints)  # (an image first would match the state at t, 10 ms away)
+    got = send_frame(peer, t + 0.01, first.depth)  # still running
     assert set(got) == {"left", "right"} and daemon.process.poll() is None
 
 

@@ -1,4 +1,4 @@
-"""The daemon's metrics line: rates and percentiles against numpy on known samples."""
+"""The daemon's metrics line: rates and percentiles against hand-computed values on known samples."""
 
 from __future__ import annotations
 
@@ -16,9 +16,13 @@ def test_line_summarises_one_interval_and_starts_the_next():
     assert not metrics.due(10.5, 1.0) and metrics.due(11.0, 1.0)
     line = metrics.line(12.0, dropped=4, rejected={"joint state": 2, "depth image": 1}, stale=False)
     assert line["fps"] == pytest.approx(10.0) and line["frames"] == 20
-    assert line["latency_ms_p50"] == pytest.approx(1000 * np.percentile(latencies, 50))
-    assert line["latency_ms_p99"] == pytest.approx(1000 * np.percentile(latencies, 99))
-    assert line["processing_ms_p99"] == pytest.approx(500 * np.percentile(latencies, 99))
+    # By hand: the 20 latencies are 30 + 50 i / 19 ms (i = 0 .. 19); the p-th percentile interpolates
+    # linearly at rank p/100 * 19: p50 at rank 9.5 is 30 + 25 = 55 ms, p99 at rank 18.81 is
+    # 30 + 50 * 18.81 / 19 = 79.5 ms; processing is half of each.
+    assert line["latency_ms_p50"] == pytest.approx(55.0, abs=1e-9)
+    assert line["latency_ms_p99"] == pytest.approx(79.5, abs=1e-9)
+    assert line["processing_ms_p50"] == pytest.approx(27.5, abs=1e-9)
+    assert line["processing_ms_p99"] == pytest.approx(39.75, abs=1e-9)
     assert (line["dropped_frames"], line["rejected_total"], line["stale"]) == (4, 3, False)
     text = format_metrics(line)
     assert text.startswith("10.0 fps, latency p50 55.0 ms p99 79.5 ms (processing p50 27.5 ms")

@@ -1,18 +1,56 @@
 """`baxter-guard simulate` and `baxter-guard evaluate` end to end through the installed script, on
-a short scene set (the full set is for the note's Table 1, not for CI)."""
+a short scene set (the full set is for the note's Table 1, not for CI): the accuracy evaluate
+reports is the metric's on the methods' own results.jsonl against truth.jsonl, a guard that
+reports nothing scores exactly the share of pairs without an obstacle, and the default method
+beats the previous one with the same ROI."""
 
 from __future__ import annotations
 
 import json
+from pathlib import Path
 
+import pytest
 from PIL import Image
 
-from baxter_guard.replay import METHODS
+from baxter_guard.config import GuardConfig, config_from_dict
+from baxter_guard.metrics import SceneScore
+from baxter_guard.replay import METHODS, method_config, replay
+from baxter_guard.result import ARMS
 from baxter_guard.sim.scenes import SCENES
 
 from test_cli import run
 
 KEYS = {"detection_accuracy", "robot_iou", "unnecessary_avoidance", "median_distance_error_m", "fps"}
+SCENE_SET = ("hand_approach_forearm", "hand_passing")
+FRAMES = 6
+
+
+@pytest.fixture(scope="module")
+def evaluation(tmp_path_factory) -> Path:
+    """`evaluate` of every method on SCENE_SET, FRAMES frames each (the recordings kept)."""
+    out = tmp_path_factory.mktemp("evaluate") / "evaluation"
+    args = ["evaluate", "-o", str(out), "--frames", str(FRAMES)]
+    for scene in SCENE_SET:
+        args += ["--scenes", scene]
+    result = run(*args)
+    assert result.returncode == 0, result.stderr
+    assert "Table 1" in result.stdout
+    return out
+
+
+def jsonl(path: Path) -> list[dict]:
+    return [json.loads(line) for line in path.read_text().splitlines()]
+
+
+def scored(results_jsonl: Path, truth_jsonl: Path, obstacle_radius_m: float) -> SceneScore:
+    """The metric on one method's per-frame results against the recording's truth, line by line."""
+    score = SceneScore(obstacle_radius_m, GuardConfig().avoidance.start_distance_m)
+    results, truth = jsonl(results_jsonl), jsonl(truth_jsonl)
+    assert [r["index"] for r in results] == [t["index"] for t in truth]
+    for r, t in zip(results, truth):
+        for arm in ARMS:
+            score.add_arm(r["arms"][arm]["distance"], t["arms"][arm]["distance"])
+    return score
 
 
 def test_simulate_lists_its_scenes():
@@ -29,25 +67,70 @@ def test_simulate_rejects_an_unknown_scene(tmp_path):
     assert not (tmp_path / "rec").exists()
 
 
-def test_evaluate_short_scene_set(tmp_path):
-    out = tmp_path / "evaluation"
-    frames = 6
-    result = run("evaluate", "-o", str(out), "--scenes", "hand_approach_forearm", "--scenes", "hand_passing",
-                 "--frames", str(frames))
-    assert result.returncode == 0, result.stderr
-    assert "Table 1" in result.stdout
-    results = json.loads((out / "results.json").read_text())
+def test_evaluate_writes_every_method_scene_and_figure(evaluation):
+    results = json.loads((evaluation / "results.json").read_text())
     assert set(results["methods"]) == set(METHODS)
     for method in results["methods"].values():
         assert KEYS <= set(method)
-        assert 0.0 <= method["detection_accuracy"] <= 1.0
-        assert method["pairs"] == 2 * frames * 2  # scenes x frames x arms
+        assert method["pairs"] == len(SCENE_SET) * FRAMES * len(ARMS)
         assert method["fps"] > 0
-    assert set(results["scenes"]) == {"hand_approach_forearm", "hand_passing"}
+    assert set(results["scenes"]) == set(SCENE_SET)
     for scene in results["scenes"].values():
         assert set(scene) == set(results["methods"])
     for name in ("hand_approach_forearm_segmentation", "hand_approach_forearm_distance", "hand_passing_distance", "summary"):
-        with Image.open(out / "figures" / f"{name}.png") as image:
+        with Image.open(evaluation / "figures" / f"{name}.png") as image:
             assert image.width > 300
-    assert (out / "recordings" / "hand_passing" / "meta.json").is_file()
-    assert (out / "config.toml").is_file()
+    assert (evaluation / "recordings" / "hand_passing" / "meta.json").is_file()
+    assert (evaluation / "config.toml").is_file()
+
+
+@pytest.mark.parametrize("method", ["guard", "previous"])
+def test_accuracy_is_the_metric_on_the_replayed_results(evaluation, tmp_path, method):
+    """Each scene's accuracy, and the pooled one, recomputed by detection_correct from the method's
+    results.jsonl (replay of the kept recording) and the recording's truth.jsonl."""
+    results = json.loads((evaluation / "results.json").read_text())
+    config = GuardConfig()
+    d_obs = method_config(config, method).obstacles.obstacle_radius_m
+    correct = pairs = 0
+    for scene in SCENE_SET:
+        recording = evaluation / "recordings" / scene
+        replay(recording, tmp_path / scene, config, method=method)
+        score = scored(tmp_path / scene / "results.jsonl", recording / "truth.jsonl", d_obs)
+        assert score.pairs == FRAMES * len(ARMS)
+        assert score.correct / score.pairs == results["scenes"][scene][method]["detection_accuracy"]  # exactly
+        correct, pairs = correct + score.correct, pairs + score.pairs
+    assert correct / pairs == results["methods"][method]["detection_accuracy"]
+
+
+def test_default_method_beats_the_previous_with_the_same_roi(evaluation):
+    config = GuardConfig()
+    assert method_config(config, "previous").roi.radius_m == method_config(config, "guard").roi.radius_m
+    methods = json.loads((evaluation / "results.json").read_text())["methods"]
+    assert methods["guard"]["detection_accuracy"] > methods["previous"]["detection_accuracy"]
+
+
+def test_a_guard_that_reports_nothing_scores_the_share_without_obstacles(evaluation, tmp_path):
+    """The guard with a 1 mm region of interest sees no point near its skeleton, so it reports no
+    obstacle; its accuracy is then exactly the share of (frame, arm) pairs whose true distance is
+    none or at least d_obs, counted from truth.jsonl."""
+    (tmp_path / "blind.toml").write_text("[roi]\nradius_m = 0.001\n")
+    blind = tmp_path / "blind"
+    args = ["evaluate", "-o", str(blind), "--recordings", str(evaluation / "recordings"), "--methods", "guard",
+            "--config", str(tmp_path / "blind.toml")]
+    for scene in SCENE_SET:
+        args += ["--scenes", scene]
+    result = run(*args)
+    assert result.returncode == 0, result.stderr
+    accuracy = json.loads((blind / "results.json").read_text())["methods"]["guard"]["detection_accuracy"]
+
+    d_obs = GuardConfig().obstacles.obstacle_radius_m
+    truths = [t["arms"][arm]["distance"] for scene in SCENE_SET
+              for t in jsonl(evaluation / "recordings" / scene / "truth.jsonl") for arm in ARMS]
+    clear = sum(d is None or d >= d_obs for d in truths)
+    assert 0 < clear < len(truths)  # the hand comes within d_obs in some frames: nothing reported is wrong there
+    assert accuracy == clear / len(truths)
+    # it did report nothing: its own results on one recording
+    config = config_from_dict({"roi": {"radius_m": 0.001}})
+    replay(evaluation / "recordings" / SCENE_SET[0], tmp_path / "blind_replay", config)
+    lines = jsonl(tmp_path / "blind_replay" / "results.jsonl")
+    assert all(line["arms"][arm]["distance"] is None for line in lines for arm in ARMS)

@@ -228,24 +228,36 @@ def test_daemon_under_fakenect_matches_replay(ros_env, recording, test_robot, tm
         assert (np.isnan(p) and d is None) or p == pytest.approx(d, abs=1e-9)
 
 
-def test_sources_says_what_works_here(ros_env, tmp_path):
-    """`baxter-guard sources --json`: no sensor on this machine; fakenect stands in for a Kinect; the
-    test's ROS master is found, an absent one is named."""
-    def statuses(env: dict) -> dict[str, dict]:
-        done = subprocess.run([sys.executable, "-c", "from baxter_guard.cli import main; main()", "sources", "--json"],
-                              env=env, capture_output=True, text=True, timeout=60)
-        assert done.returncode == 0, done.stderr
-        return {s["name"]: s for s in json.loads(done.stdout)}
+def source_statuses(env: dict) -> dict[str, dict]:
+    """`baxter-guard sources --json` under `env`, by source name."""
+    done = subprocess.run([sys.executable, "-c", "from baxter_guard.cli import main; main()", "sources", "--json"],
+                          env=env, capture_output=True, text=True, timeout=60)
+    assert done.returncode == 0, done.stderr
+    return {s["name"]: s for s in json.loads(done.stdout)}
 
-    here = statuses(ros_env)
-    assert list(here) == ["openni2", "freenect", "ros"]
-    assert here["ros"]["available"] and ros_env["ROS_MASTER_URI"] in here["ros"]["detail"]
-    if _core.freenect_device_count() == 0:
-        assert not here["freenect"]["available"] and "no Kinect v1 on USB" in here["freenect"]["detail"]
-    if not _core.openni2_device_uris():
-        assert not here["openni2"]["available"] and "no OpenNI2 device attached" in here["openni2"]["detail"]
+
+@pytest.fixture(scope="module")
+def sources_here(ros_env) -> dict[str, dict]:
+    return source_statuses(ros_env)
+
+
+def test_sources_names_the_absent_sensors(sources_here):
+    """Without a sensor attached, `sources` says which one is missing."""
+    attached = [name for name, count in (("a Kinect v1", _core.freenect_device_count()),
+                                         ("an OpenNI2 device", len(_core.openni2_device_uris()))) if count]
+    if attached:
+        pytest.skip(f"{' and '.join(attached)} attached: the no-device messages cannot be checked")
+    assert not sources_here["freenect"]["available"] and "no Kinect v1 on USB" in sources_here["freenect"]["detail"]
+    assert not sources_here["openni2"]["available"] and "no OpenNI2 device attached" in sources_here["openni2"]["detail"]
+
+
+def test_sources_says_what_works_here(ros_env, sources_here, tmp_path):
+    """`baxter-guard sources --json`: fakenect stands in for a Kinect; the test's ROS master is
+    found, an absent one is named."""
+    assert list(sources_here) == ["openni2", "freenect", "ros"]
+    assert sources_here["ros"]["available"] and ros_env["ROS_MASTER_URI"] in sources_here["ros"]["detail"]
 
     (tmp_path / "dump").mkdir()
-    faked = statuses({**fakenect_env(ros_env, tmp_path / "dump"), "ROS_MASTER_URI": "http://127.0.0.1:9"})
+    faked = source_statuses({**fakenect_env(ros_env, tmp_path / "dump"), "ROS_MASTER_URI": "http://127.0.0.1:9"})
     assert faked["freenect"]["available"] and f"fakenect replaying {tmp_path / 'dump'}" in faked["freenect"]["detail"]
     assert not faked["ros"]["available"] and "no ROS master at http://127.0.0.1:9" in faked["ros"]["detail"]

@@ -78,8 +78,12 @@ def test_sphere_radii_converge_to_the_cylinder_radius(fine_robot, fine_config):
     movable = skeleton.point_movable & (result.sphere_counts >= fine_config.sphere_model.min_points)
     assert movable.sum() > 20
     radii = result.sphere_radii[movable]
-    # r_k is the farthest assigned surface point: sqrt(r^2 + (spacing/2)^2) for a cylinder, r + 5 mm at most.
-    assert np.median(np.abs(radii - CAPSULE_RADIUS)) < 0.005
+    # r_k is the ceil(q n)-th smallest distance of the sphere's n points to x_k (radius_quantile q =
+    # 0.75; the paper's max is q = 1). On a cylinder of radius r the points of x_k lie within
+    # spacing/2 of it along the axis, so r_k = sqrt(r^2 + (q spacing/2)^2): r + 0.70 mm here (the
+    # max would give r + 1.23 mm); depth rounded to millimetres moves it by a fraction of that.
+    quantile_radius = np.hypot(CAPSULE_RADIUS, fine_config.sphere_model.radius_quantile * fine_config.skeleton.spacing_m / 2)
+    assert np.median(radii) == pytest.approx(quantile_radius, abs=3e-4)
     assert (np.abs(radii - CAPSULE_RADIUS) < 0.005).mean() > 0.8
 
 

@@ -1,5 +1,6 @@
 """The simulator's scenes and ground truth: gaps as scripted, background props out of reach,
-true distances against an independent brute-force computation, and simulate → replay."""
+truth labels pixel-exact and true distances exact against an independent ray cast and brute-force
+point-triangle distances on every simulated scene, and simulate → replay."""
 
 from __future__ import annotations
 
@@ -10,10 +11,11 @@ import pytest
 import trimesh
 from scipy.spatial import cKDTree
 
-from baxter_guard.config import GuardConfig
+from baxter_guard.config import CameraConfig, GuardConfig
 from baxter_guard.recording import Recording
 from baxter_guard.replay import replay
-from baxter_guard.result import LABEL_OBJECT, LABEL_OBSTACLE, LABEL_OTHER, LABEL_ROBOT
+from baxter_guard.result import ARMS, LABEL_NONE, LABEL_OBJECT, LABEL_OBSTACLE, LABEL_OTHER, LABEL_ROBOT
+from baxter_guard.sim.composited import COMPOSITED_SCENES
 from baxter_guard.sim.kinect import KinectModel
 from baxter_guard.sim.raycast import PreparedScene
 from baxter_guard.sim.scenes import SCENES, build_scene
@@ -21,7 +23,11 @@ from baxter_guard.sim.simulate import SCENE_FILE, simulate
 from baxter_guard.sim.truth import frame_truth
 from baxter_guard.sim.world import LEFT, RIGHT, World
 
-from triangle_distance import point_mesh_distance
+from mesh_raycast import first_hits
+from triangle_distance import point_mesh_distance, points_mesh_distance
+
+TRUTH_CAMERA = CameraConfig(width=160, height=120, fx=131.25, fy=131.25, cx=79.5, cy=59.5)  # the Kinect's view, 1/16 of its pixels
+SIMULATED_SCENES = sorted(name for name in SCENES if name not in COMPOSITED_SCENES)  # (composited: real depth, test_composited.py)
 
 
 @pytest.fixture(scope="module")
@@ -92,6 +98,51 @@ def test_true_distance_matches_brute_force(scenes, world):
     assert left.distance == pytest.approx(brute, abs=1e-6)
     assert point_mesh_distance(left.p_robot_base, mesh.vertices, mesh.faces)[0] < 1e-6  # on the surface
     assert np.linalg.norm(left.p_robot_base - left.p_obstacle_base) == pytest.approx(left.distance, abs=1e-6)
+
+
+def truth_phase(scene) -> float:
+    """The phase of the scene's nearest approach: the end of the run, or the ball's nearest frame."""
+    if scene.name == "thrown_ball":
+        return scene.nearest_frame / (scene.default_frames - 1)
+    return 1.0
+
+
+@pytest.mark.parametrize("name", SIMULATED_SCENES)
+def test_truth_against_an_independent_ray_cast_and_brute_force(scenes, world, name):
+    """One frame of each scene through the full Kinect model at a small size: every pixel's truth
+    label is the kind of the body an independent float64 ray cast hits first (0 where the sensor
+    gave no reading), and each arm's true distance is the exact least distance from the visible
+    obstacle points of that cast to all the arm's triangles, with the pair's two points."""
+    scene = scenes[name]
+    state = scene.state(truth_phase(scene))
+    frame = scene.render(state, TRUTH_CAMERA, KinectModel(), np.random.default_rng(0))
+    bodies = world.meshes.bodies(state.q) + state.props
+    body, points_camera = first_hits(bodies, scene.T_camera_base_true, TRUTH_CAMERA)
+    kinds = np.array([b.kind for b in bodies] + [LABEL_NONE], dtype=np.uint8)
+    kind = kinds[np.where(body >= 0, body, len(bodies))]
+    expected = np.where(frame.depth > 0, kind, LABEL_NONE)
+    assert (frame.depth > 0).mean() > 0.3 and np.count_nonzero(expected == LABEL_ROBOT) > 500
+    np.testing.assert_array_equal(frame.truth_labels, expected)
+
+    R, t = scene.T_camera_base_true[:3, :3], scene.T_camera_base_true[:3, 3]
+    obstacle_base = (points_camera[(kind == LABEL_OBSTACLE) & (frame.depth > 0)] - t) @ R
+    if name == "sleeve_left_arm":  # no obstacle; the sleeve is worn, robot in the truth
+        sleeve = next(i for i, b in enumerate(bodies) if b.name == "sleeve")
+        assert np.count_nonzero((body == sleeve) & (frame.truth_labels == LABEL_ROBOT)) > 20
+    else:
+        assert len(obstacle_base) > 0, "the obstacle is out of view"
+    for arm_index, arm in enumerate(ARMS, start=1):
+        truth = frame.truth_arms[arm]
+        if len(obstacle_base) == 0:
+            assert truth.distance is None and truth.p_robot_base is None
+            continue
+        mesh = trimesh.util.concatenate([b.mesh_base for b in bodies if b.kind == LABEL_ROBOT and b.arm == arm_index])
+        vertices, faces = np.asarray(mesh.vertices), np.asarray(mesh.faces)
+        distance, nearest, _ = points_mesh_distance(obstacle_base, vertices, faces)
+        assert truth.distance == pytest.approx(distance, abs=1e-9), arm
+        np.testing.assert_allclose(truth.p_obstacle_base, obstacle_base[nearest], atol=1e-9)
+        assert point_mesh_distance(truth.p_robot_base, vertices, faces)[0] < 1e-9  # on the arm's surface
+        assert np.linalg.norm(truth.p_robot_base - truth.p_obstacle_base) == pytest.approx(truth.distance, abs=1e-9)
 
 
 def test_held_box_is_the_object_and_not_an_obstacle_of_the_right_arm(scenes, world):

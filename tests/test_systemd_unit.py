@@ -24,6 +24,15 @@ def unit_lines(text: str) -> dict[str, list[str]]:
     return keys
 
 
+def assert_systemd_accepts(unit: Path) -> None:
+    """`systemd-analyze verify` passes the unit; a skip that says so where systemd-analyze is missing
+    (the unit's text was checked before)."""
+    if shutil.which("systemd-analyze") is None:
+        pytest.skip("systemd-analyze is not installed: the unit's text was checked, systemd's acceptance was not")
+    verified = subprocess.run(["systemd-analyze", "verify", str(unit)], capture_output=True, text=True, timeout=60)
+    assert verified.returncode == 0, verified.stderr
+
+
 def test_unit_runs_this_installation_with_absolute_paths(tmp_path):
     (tmp_path / "guard.toml").write_text("[robot]\nname = \"baxter\"\n")
     (tmp_path / "calibration.json").write_text("{}")
@@ -42,10 +51,7 @@ def test_unit_runs_this_installation_with_absolute_paths(tmp_path):
     assert keys["Environment"] == ["ROS_MASTER_URI=http://baxter.local:11311", "ROS_IP=10.0.0.5"]
     assert keys["KillSignal"] == ["SIGTERM"] and keys["Restart"] == ["on-failure"]
     assert keys["WorkingDirectory"] == [str(tmp_path)]
-    if shutil.which("systemd-analyze"):
-        verified = subprocess.run(["systemd-analyze", "verify", str(tmp_path / "baxter-guard.service")],
-                                  capture_output=True, text=True, timeout=60)
-        assert verified.returncode == 0, verified.stderr
+    assert_systemd_accepts(tmp_path / "baxter-guard.service")
 
 
 def test_missing_configuration_is_named(tmp_path):
@@ -72,8 +78,5 @@ def test_unit_with_spaces_in_paths_verifies(tmp_path):
     keys = unit_lines(text)
     assert shlex.split(keys["Environment"][0]) == [f"ROS_HOME={tmp_path / 'a b'}"]
     assert shlex.split(keys["ExecStart"][0]) == ["/usr/bin/true", "run", "--config", str(tmp_path / "a b" / "guard.toml")]
-    if shutil.which("systemd-analyze"):
-        (tmp_path / "t.service").write_text(text)
-        verified = subprocess.run(["systemd-analyze", "verify", str(tmp_path / "t.service")], capture_output=True,
-                                  text=True, timeout=60)
-        assert verified.returncode == 0, verified.stderr
+    (tmp_path / "t.service").write_text(text)
+    assert_systemd_accepts(tmp_path / "t.service")

@@ -43,3 +43,35 @@ def point_mesh_distance(p: np.ndarray, vertices: np.ndarray, faces: np.ndarray) 
     d = np.linalg.norm(q - p, axis=1)
     i = int(np.nanargmin(d))
     return float(d[i]), q[i]
+
+
+def points_mesh_distance(points: np.ndarray, vertices: np.ndarray, faces: np.ndarray) -> tuple[float, int, np.ndarray]:
+    """(distance, index of the point, closest mesh point): the least distance of any of the points
+    to the triangle mesh, exactly. A triangle with centroid c and farthest vertex rho from it is no
+    nearer to p than |p − c| − rho, so only the (point, triangle) pairs with that bound within the
+    best distance found so far are measured by closest_points_on_triangles; points are taken in the
+    order of their nearest centroid and stop once even the largest rho cannot beat the best."""
+    from scipy.spatial import cKDTree
+
+    points = np.asarray(points, dtype=np.float64).reshape(-1, 3)
+    a, b, c = vertices[faces[:, 0]], vertices[faces[:, 1]], vertices[faces[:, 2]]
+    centre = (a + b + c) / 3.0
+    rho = np.sqrt(np.max([np.einsum("ij,ij->i", v - centre, v - centre) for v in (a, b, c)], axis=0))
+    rho_max = float(rho.max())
+    tree = cKDTree(centre)
+    nearest_centre, _ = tree.query(points)
+    best, best_index, best_point = np.inf, -1, np.full(3, np.nan)
+    for i in np.argsort(nearest_centre):
+        if nearest_centre[i] - rho_max > best:
+            break
+        reach = (best if np.isfinite(best) else nearest_centre[i] + 2.0 * rho_max) + rho_max
+        candidates = np.asarray(tree.query_ball_point(points[i], reach), dtype=np.int64)
+        candidates = candidates[np.linalg.norm(centre[candidates] - points[i], axis=1) - rho[candidates] <= best]
+        if len(candidates) == 0:
+            continue
+        q = closest_points_on_triangles(points[i], a[candidates], b[candidates], c[candidates])
+        d = np.linalg.norm(q - points[i], axis=1)
+        k = int(np.nanargmin(d))
+        if d[k] < best:
+            best, best_index, best_point = float(d[k]), int(i), q[k]
+    return best, best_index, best_point

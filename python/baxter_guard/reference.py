@@ -3,19 +3,29 @@ benchmark baseline. Written for clarity, not speed; every stage is one small fun
 it, and equation numbers are the paper's (Wang et al., collision prediction of a dual-arm robot
 based on a 3D point cloud).
 
+Stage 1 is its own too: forward kinematics read from the URDF with xml.etree (no KDL, no
+urdfdom) and the skeleton of the definition file built from it, so that a wrong link pose or
+interpolation point in the core shows against this one.
+
 Numerical conventions, which the C++ core follows so that both give the same results:
 - everything is float64; a dot product is `u_x v_x + u_y v_y + u_z v_z` in that order, a norm its
   square root;
 - nearest / farthest searches compare squared distances and break ties towards the lowest index;
 - sums of points (centroids) are accumulated sequentially in raster order, then divided by the count.
+The core keeps the cloud, the superpixel means and the point distances in float32 (sums and the
+collision stage in float64), so its numbers differ from these by float32 rounding (~1e-7 m), and a
+decision can differ only for a point within that rounding of a tie.
 """
 
 from __future__ import annotations
 
+import math
 import time
-from collections.abc import Callable
+import xml.etree.ElementTree as ET
+from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass
 from functools import partial
+from pathlib import Path
 
 import numpy as np
 
@@ -33,8 +43,10 @@ from .result import (
     FrameResult,
 )
 from .robot import Robot
+from .skeleton import PointSpec, SkeletonSpec
 
 ARM_CODES = {"left": int(Arm.LEFT), "right": int(Arm.RIGHT)}  # SkeletonFrame.segment_arm values
+CHAIN_ARM_CODES = {"body": int(Arm.BODY), **ARM_CODES}
 _CHUNK = 512  # rows per block in the brute-force nearest searches (bounds memory only)
 
 
@@ -127,6 +139,150 @@ def surface_points(targets: np.ndarray, centres: np.ndarray, radii: np.ndarray) 
     with np.errstate(invalid="ignore", divide="ignore"):
         scale = np.where(n > 0.0, radii / n, 0.0)
     return centres + v * scale[:, None]
+
+
+# --- stage 1: skeleton (eq. 2, 3, 5) ------------------------------------------------------------
+
+
+def _floats(text: str | None, default: tuple[float, float, float]) -> np.ndarray:
+    return np.array(default if text is None else [float(v) for v in text.split()], dtype=np.float64)
+
+
+def _rpy(roll: float, pitch: float, yaw: float) -> np.ndarray:
+    """URDF's fixed-axis roll, pitch, yaw: R = Rz(yaw) Ry(pitch) Rx(roll)."""
+    cr, sr, cp, sp, cy, sy = math.cos(roll), math.sin(roll), math.cos(pitch), math.sin(pitch), math.cos(yaw), math.sin(yaw)
+    return np.array([[cy * cp, cy * sp * sr - sy * cr, cy * sp * cr + sy * sr],
+                     [sy * cp, sy * sp * sr + cy * cr, sy * sp * cr - cy * sr],
+                     [-sp, cp * sr, cp * cr]])
+
+
+def _axis_angle(axis: np.ndarray, angle: float) -> np.ndarray:
+    """Rodrigues: the rotation by `angle` about the unit vector `axis`."""
+    x, y, z = axis
+    c, s = math.cos(angle), math.sin(angle)
+    K = np.array([[0.0, -z, y], [z, 0.0, -x], [-y, x, 0.0]])
+    return np.eye(3) + s * K + (1.0 - c) * (K @ K)
+
+
+@dataclass(frozen=True)
+class UrdfJoint:
+    name: str
+    kind: str  # revolute, continuous, prismatic or fixed
+    parent: str
+    child: str
+    origin: np.ndarray  # (4, 4) T_parent_joint
+    axis: np.ndarray  # (3,) unit, in the joint frame
+
+
+class UrdfKinematics:
+    """Forward kinematics (eq. 2) of a URDF's kinematic tree, read with xml.etree: T_base_link =
+    product over the joints from the root link of origin · motion(q). Mimic tags are ignored: every
+    movable joint takes its own value, as KDL's tree does."""
+
+    MOVABLE = ("revolute", "continuous", "prismatic")
+
+    def __init__(self, urdf_path: str | Path):
+        root = ET.parse(str(urdf_path)).getroot()
+        self.joints: list[UrdfJoint] = []
+        for element in root.findall("joint"):
+            kind = element.get("type")
+            if kind not in (*self.MOVABLE, "fixed"):
+                raise ValueError(f"{urdf_path}: joint {element.get('name')!r} of type {kind!r} is not supported")
+            origin = element.find("origin")
+            T = np.eye(4)
+            if origin is not None:
+                T[:3, :3] = _rpy(*_floats(origin.get("rpy"), (0.0, 0.0, 0.0)))
+                T[:3, 3] = _floats(origin.get("xyz"), (0.0, 0.0, 0.0))
+            axis_element = element.find("axis")
+            axis = _floats(None if axis_element is None else axis_element.get("xyz"), (1.0, 0.0, 0.0))
+            self.joints.append(UrdfJoint(element.get("name"), kind, element.find("parent").get("link"),
+                                         element.find("child").get("link"), T, axis / np.linalg.norm(axis)))
+        links = [link.get("name") for link in root.findall("link")]
+        children = {j.child for j in self.joints}
+        roots = [link for link in links if link not in children]
+        if len(roots) != 1:
+            raise ValueError(f"{urdf_path}: expected one root link, found {roots}")
+        self.base_frame = roots[0]
+        self._children: dict[str, list[UrdfJoint]] = {}
+        for joint in self.joints:
+            self._children.setdefault(joint.parent, []).append(joint)
+
+    @property
+    def movable_joint_names(self) -> list[str]:
+        return [j.name for j in self.joints if j.kind in self.MOVABLE]
+
+    def link_poses(self, positions: Mapping[str, float]) -> dict[str, np.ndarray]:
+        """T_base_link (4, 4) of every link for the movable joints' positions (by name)."""
+        poses = {self.base_frame: np.eye(4)}
+        stack = [self.base_frame]
+        while stack:
+            parent = stack.pop()
+            for joint in self._children.get(parent, []):
+                motion = np.eye(4)
+                if joint.kind in ("revolute", "continuous"):
+                    motion[:3, :3] = _axis_angle(joint.axis, float(positions[joint.name]))
+                elif joint.kind == "prismatic":
+                    motion[:3, 3] = float(positions[joint.name]) * joint.axis
+                poses[joint.child] = poses[parent] @ joint.origin @ motion
+                stack.append(joint.child)
+        return poses
+
+
+class ReferenceSkeleton:
+    """The skeleton of a definition file (urdf/<robot>_skeleton.yaml) on UrdfKinematics: chains of
+    points, one segment per consecutive pair; segments from a chain's `movable_from` on are its
+    arm's movable links; each segment is cut into m = max(1, ceil(length / spacing)) equal parts
+    and its points x_k are a + (j / m)(b - a) for j = 0 .. m - 1, and j = m too on the last
+    segment of a chain (eq. 5)."""
+
+    def __init__(self, urdf_path: str | Path, spec: SkeletonSpec, spacing_m: float, joint_names: Sequence[str]):
+        self.kinematics = UrdfKinematics(urdf_path)
+        if sorted(joint_names) != sorted(self.kinematics.movable_joint_names):
+            raise ValueError(f"joint names {list(joint_names)} are not the URDF's movable joints "
+                             f"{self.kinematics.movable_joint_names}")
+        self.joint_names = list(joint_names)
+        self.spacing_m = float(spacing_m)
+        self.segments: list[tuple[PointSpec, PointSpec, int, bool, bool]] = []  # start, end, arm, movable, closes
+        self.segment_names: list[str] = []
+        for chain in spec.chains:
+            n = len(chain.points) - 1
+            for s in range(n):
+                a, b = chain.points[s], chain.points[s + 1]
+                movable = chain.movable_from is not None and s >= chain.movable_from
+                self.segments.append((a, b, CHAIN_ARM_CODES[chain.arm], movable, s == n - 1))
+                self.segment_names.append(f"{chain.name}: {a.frame} -> {b.frame}")
+        self.end_effectors = (spec.end_effectors.left, spec.end_effectors.right)
+
+    def compute(self, q: np.ndarray, T_camera_base: np.ndarray) -> SkeletonFrame:
+        """The skeleton at joint vector q (joint_names order) in the camera frame (eq. 3)."""
+        poses = self.kinematics.link_poses(dict(zip(self.joint_names, np.asarray(q, dtype=np.float64))))
+        T_camera_link = {}
+
+        def place(point: PointSpec) -> np.ndarray:
+            if point.frame not in T_camera_link:
+                T_camera_link[point.frame] = T_camera_base @ poses[point.frame]
+            T = T_camera_link[point.frame]
+            return T[:3, :3] @ np.asarray(point.offset, dtype=np.float64) + T[:3, 3]
+
+        starts, ends, points, point_segment = [], [], [], []
+        for s, (a_spec, b_spec, _arm, _movable, closes) in enumerate(self.segments):
+            a, b = place(a_spec), place(b_spec)
+            starts.append(a)
+            ends.append(b)
+            m = max(1, math.ceil(float(np.linalg.norm(b - a)) / self.spacing_m - 1e-9))
+            for j in range(m + 1 if closes else m):
+                points.append(a + (j / m) * (b - a))
+                point_segment.append(s)
+        return SkeletonFrame(
+            segment_names=list(self.segment_names),
+            segment_start_camera=np.array(starts),
+            segment_end_camera=np.array(ends),
+            segment_arm=np.array([seg[2] for seg in self.segments], dtype=np.int64),
+            segment_movable=np.array([seg[3] for seg in self.segments], dtype=bool),
+            points_camera=np.array(points),
+            point_segment=np.array(point_segment, dtype=np.int64),
+            end_effectors_camera=np.array([place(e) for e in self.end_effectors]),
+        )
 
 
 # --- stages 2-3: cloud and region of interest ---------------------------------------------------
@@ -358,6 +514,7 @@ class ReferencePipeline:
                              f"not method.name = {config.method.name!r}")
         self.config = config
         self.robot = robot
+        self.skeleton = ReferenceSkeleton(robot.urdf_path, robot.skeleton.spec, robot.skeleton.spacing_m, robot.joint_names)
         self.T_camera_base = T
         self.reset()
 
@@ -386,7 +543,7 @@ class ReferencePipeline:
         lap = _Stopwatch()
         q = self._validate(depth, q)
         cfg = self.config
-        skeleton = self.robot.skeleton.compute(q, self.T_camera_base)  # stage 1 (eq. 2, 3, 5)
+        skeleton = self.skeleton.compute(q, self.T_camera_base)  # stage 1 (eq. 2, 3, 5)
         lap("skeleton")
         points, pixels = cloud_from_depth(depth, cfg.camera)  # stage 2 (eq. 1)
         in_roi, d = roi(points, skeleton.segment_start_camera, skeleton.segment_end_camera, cfg.roi.radius_m)
