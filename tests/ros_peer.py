@@ -38,6 +38,7 @@ def to_plain(value):
         plain = {slot: to_plain(getattr(value, slot)) for slot in value.__slots__}
         if value._type == "sensor_msgs/PointCloud2":
             from sensor_msgs import point_cloud2
+
             plain["points"] = [list(p) for p in point_cloud2.read_points(value, field_names=("x", "y", "z"))]
         return plain
     if isinstance(value, bytes):
@@ -80,6 +81,7 @@ def main() -> None:
             with lock:
                 received[topic].append((arrived, to_plain(msg)))
                 lock.notify_all()
+
         return callback
 
     for line in sys.stdin:
@@ -104,8 +106,11 @@ def main() -> None:
                 lock.wait_for(lambda: len(received[topic]) >= command["count"], timeout=command["timeout"])
                 taken = received[topic][: command["count"]]
                 del received[topic][: command["count"]]
-                answer = {"ok": len(taken) >= command["count"], "messages": [m for _, m in taken],
-                          "arrivals": [t for t, _ in taken]}
+                answer = {
+                    "ok": len(taken) >= command["count"],
+                    "messages": [m for _, m in taken],
+                    "arrivals": [t for t, _ in taken],
+                }
         else:
             answer = {"ok": False, "error": f"unknown op {op!r}"}
         sys.stdout.write("@@ " + json.dumps(answer) + "\n")

@@ -71,9 +71,7 @@ def assert_rigid(T: np.ndarray) -> None:
 
 def write_csv(path: Path, base: np.ndarray, camera: np.ndarray, columns: tuple[str, ...] = CSV_COLUMNS) -> Path:
     values = dict(zip(CSV_COLUMNS, np.hstack([base, camera]).T))
-    lines = [", ".join(columns)] + [
-        ", ".join(repr(float(values[c][i])) for c in columns) for i in range(len(base))
-    ]
+    lines = [", ".join(columns)] + [", ".join(repr(float(values[c][i])) for c in columns) for i in range(len(base))]
     path.write_text("\n".join(lines) + "\n", encoding="utf-8")
     return path
 
@@ -135,13 +133,19 @@ def test_exact4_on_noisy_pairs_is_rigid_with_honest_residuals():
 def best_rigid_fit(base: np.ndarray, camera: np.ndarray) -> tuple[np.ndarray, float]:
     """The least-squares rigid fit by numerical minimisation over rotation vector and translation
     from 24 starting rotations (independent of the SVD): (T, rms)."""
+
     def residuals(x: np.ndarray) -> np.ndarray:
         return (base @ Rotation.from_rotvec(x[:3]).as_matrix().T + x[3:] - camera).ravel()
 
     best = None
     for start in Rotation.random(24, random_state=5).as_rotvec():
-        fit = least_squares(residuals, np.concatenate([start, camera.mean(axis=0) - base.mean(axis=0)]),
-                            xtol=1e-15, ftol=1e-15, gtol=1e-15)
+        fit = least_squares(
+            residuals,
+            np.concatenate([start, camera.mean(axis=0) - base.mean(axis=0)]),
+            xtol=1e-15,
+            ftol=1e-15,
+            gtol=1e-15,
+        )
         if best is None or fit.cost < best.cost:
             best = fit
     T = np.eye(4)
@@ -314,8 +318,10 @@ def test_csv_nan_names_the_line(tmp_path):
         read_pairs_csv(path)
 
 
-@pytest.mark.parametrize(("text", "message"), [("", "empty file"), ("\n  \n", "empty file"),
-                                                (",".join(CSV_COLUMNS) + "\n", "no point pairs after the header")])
+@pytest.mark.parametrize(
+    ("text", "message"),
+    [("", "empty file"), ("\n  \n", "empty file"), (",".join(CSV_COLUMNS) + "\n", "no point pairs after the header")],
+)
 def test_csv_empty(tmp_path, text, message):
     path = tmp_path / "pairs.csv"
     path.write_text(text)

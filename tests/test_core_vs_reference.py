@@ -20,7 +20,6 @@ from baxter_guard.config import CameraConfig, SensorNoiseConfig, config_from_dic
 from baxter_guard.guard import Guard
 from baxter_guard.reference import ReferencePipeline, ReferenceSkeleton, distance_to_segments
 from baxter_guard.result import ARMS
-
 from scenes import T_CAMERA_BASE, TEST_ROBOT_THRESHOLD_M, joints
 
 TOL = 1e-6
@@ -42,9 +41,16 @@ class RobotSetup:
 
 
 SETUPS = {
-    "test_dual_arm": RobotSetup("test_robot", 0.04, T_CAMERA_BASE,
-                                {"self_identification": {"robot_threshold_m": TEST_ROBOT_THRESHOLD_M}}, wall=True),
-    "baxter": RobotSetup("baxter", 0.06, default_T_camera_base(), {}, wall=False),  # (the reference's time is in its ROI)
+    "test_dual_arm": RobotSetup(
+        "test_robot",
+        0.04,
+        T_CAMERA_BASE,
+        {"self_identification": {"robot_threshold_m": TEST_ROBOT_THRESHOLD_M}},
+        wall=True,
+    ),
+    "baxter": RobotSetup(
+        "baxter", 0.06, default_T_camera_base(), {}, wall=False
+    ),  # (the reference's time is in its ROI)
 }
 METHODS = {
     "proposed": {"method": {"name": "proposed"}},
@@ -71,10 +77,17 @@ def obstacle_beside(skeleton, arm: str, offset_m: float) -> np.ndarray | None:
     centres = x + offset_m * side / np.linalg.norm(side, axis=1)[:, None]
     ee = skeleton.end_effectors_camera
     far_from_ee = np.linalg.norm(centres[:, None] - ee[None], axis=2).min(axis=1) > 0.3 + OBSTACLE_RADIUS_M + 0.02
-    alone = distance_to_segments(centres, skeleton.segment_start_camera, skeleton.segment_end_camera)[0] > offset_m - 1e-9
+    alone = (
+        distance_to_segments(centres, skeleton.segment_start_camera, skeleton.segment_end_camera)[0] > offset_m - 1e-9
+    )
     uv = project(centres, CAMERA)
-    in_view = ((centres[:, 2] > 0.8) & (uv[:, 0] > 20) & (uv[:, 0] < CAMERA.width - 20) & (uv[:, 1] > 20)
-               & (uv[:, 1] < CAMERA.height - 20))
+    in_view = (
+        (centres[:, 2] > 0.8)
+        & (uv[:, 0] > 20)
+        & (uv[:, 0] < CAMERA.width - 20)
+        & (uv[:, 1] > 20)
+        & (uv[:, 1] < CAMERA.height - 20)
+    )
     ok = np.flatnonzero(far_from_ee & alone & in_view)
     return centres[ok[len(ok) // 2]] if len(ok) else None
 
@@ -87,8 +100,9 @@ def arm_scene(robot, setup: RobotSetup, q: np.ndarray, gap_m: float) -> Analytic
         return None
     R, t = setup.T_camera_base[:3, :3], setup.T_camera_base[:3, 3]
     wall = Plane(R @ [-1.0, 0.0, 0.0] + t, R @ np.array([1.0, 0.0, 0.0])) if setup.wall else None
-    return AnalyticScene(robot_capsules(skeleton, setup.capsule_radius_m), [Sphere(c, OBSTACLE_RADIUS_M) for c in centres],
-                         [], wall)
+    return AnalyticScene(
+        robot_capsules(skeleton, setup.capsule_radius_m), [Sphere(c, OBSTACLE_RADIUS_M) for c in centres], [], wall
+    )
 
 
 def noisy_depth(image, rng: np.random.Generator) -> np.ndarray:
@@ -112,8 +126,11 @@ def frames_for(robot, setup: RobotSetup, seed: int) -> list[list[tuple[np.ndarra
         if any(s is None for s in scenes):
             continue
         images = [render(s, CAMERA) for s in scenes]
-        if all(((im.kind == KIND_OBSTACLE) & (im.primitive == i) & (im.depth > 0)).sum() >= MIN_OBSTACLE_PIXELS
-               for im in images for i in range(len(ARMS))):
+        if all(
+            ((im.kind == KIND_OBSTACLE) & (im.primitive == i) & (im.depth > 0)).sum() >= MIN_OBSTACLE_PIXELS
+            for im in images
+            for i in range(len(ARMS))
+        ):
             chosen.append([(q, noisy_depth(im, rng)) for im in images])
         if len(chosen) == Q_COUNT:
             return chosen
@@ -187,11 +204,14 @@ def assert_same_frame(a, b, where: str) -> None:
             continue
         assert abs(ca.distance - cb.distance) <= TOL and abs(ca.distance_raw - cb.distance_raw) <= TOL, (where, arm)
         for field in ("p_robot_camera", "p_obstacle_camera", "p_robot_raw_camera", "p_obstacle_raw_camera"):
-            np.testing.assert_allclose(getattr(ca, field), getattr(cb, field), rtol=0, atol=TOL, err_msg=f"{where} {arm} {field}")
+            np.testing.assert_allclose(
+                getattr(ca, field), getattr(cb, field), rtol=0, atol=TOL, err_msg=f"{where} {arm} {field}"
+            )
 
 
-@pytest.mark.parametrize("name, method", [("test_dual_arm", m) for m in sorted(METHODS)]
-                         + [("baxter", "proposed"), ("baxter", "previous")])  # (the max radius differs in one rank)
+@pytest.mark.parametrize(
+    "name, method", [("test_dual_arm", m) for m in sorted(METHODS)] + [("baxter", "proposed"), ("baxter", "previous")]
+)  # (the max radius differs in one rank)
 def test_core_equals_reference_over_random_joints(robot_frames, name, method):
     robot, setup, frames = robot_frames(name)
     config = config_from_dict({"camera": CAMERA.model_dump(), **setup.config, **METHODS[method]})

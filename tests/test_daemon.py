@@ -40,9 +40,14 @@ class DaemonProcess:
 
     def __init__(self, args: list[str], env: dict, launcher: list[str] | None = None, command: str = "run"):
         launcher = launcher or ["-c", "from baxter_guard.cli import main; main()"]
-        self.process = subprocess.Popen([sys.executable, *launcher, command, "--json-logs", *args], env=env,
-                                        stdin=subprocess.PIPE, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE,
-                                        text=True)
+        self.process = subprocess.Popen(
+            [sys.executable, *launcher, command, "--json-logs", *args],
+            env=env,
+            stdin=subprocess.PIPE,
+            stdout=subprocess.DEVNULL,
+            stderr=subprocess.PIPE,
+            text=True,
+        )
         self.records: list[dict] = []
         self.other: list[str] = []
         self._reader = threading.Thread(target=self._read, daemon=True)
@@ -116,8 +121,9 @@ def write_inputs(directory: Path, robot: dict, camera: CameraConfig, T_camera_ba
 def running(args: list[str], env: dict, subscriptions: dict[str, str], launcher: list[str] | None = None):
     """A daemon with --source ros and a peer publishing joint states and depth and subscribed to
     `subscriptions` (topic: type)."""
-    daemon = DaemonProcess(["--source", "ros", "--depth-topic", DEPTH_TOPIC, "--metrics-interval", "0.2", *args], env,
-                           launcher)
+    daemon = DaemonProcess(
+        ["--source", "ros", "--depth-topic", DEPTH_TOPIC, "--metrics-interval", "0.2", *args], env, launcher
+    )
     peer = Peer(env)
     try:
         peer("advertise", "/robot/joint_states", type="sensor_msgs/JointState")
@@ -163,7 +169,11 @@ def publish_inputs(peer: Peer, stamp: float, names, q: np.ndarray, depth: bool =
     the joint state."""
     at = peer("publish", "/robot/joint_states", fields={"stamp": stamp, "name": list(names), "position": list(q)})["at"]
     if depth:
-        peer("publish", DEPTH_TOPIC, fields=image_fields(stamp, np.zeros((SMALL.height, SMALL.width), np.uint16), "16UC1"))
+        peer(
+            "publish",
+            DEPTH_TOPIC,
+            fields=image_fields(stamp, np.zeros((SMALL.height, SMALL.width), np.uint16), "16UC1"),
+        )
     return at
 
 
@@ -182,7 +192,7 @@ def first_zero_command(peer: Peer, topic: str, after: float) -> tuple[float, dic
     received = [(t, m) for t, m in take_timed(peer, topic, 10**6, 0.0) if t > after]
     zero = [i for i, (_, m) in enumerate(received) if m["command"] == ZERO_COMMAND]
     assert zero, f"{topic}: no zero command after the inputs stopped: {[m['command'] for _, m in received]}"
-    assert all(m["command"] == ZERO_COMMAND for _, m in received[zero[0]:]), f"{topic}: commanded again while stale"
+    assert all(m["command"] == ZERO_COMMAND for _, m in received[zero[0] :]), f"{topic}: commanded again while stale"
     return received[zero[0]]
 
 
@@ -271,7 +281,9 @@ def test_watchdog_timer_trips_while_the_frame_source_hangs(ros_env, baxter, tmp_
             stream_inputs(peer, names, lambda: False, 0.6, q=q)
             assert daemon.find(fresh_edge, mark) is None, "fresh again although no frame was processed"
             for topic in commands:
-                assert all(m["command"] == ZERO_COMMAND for m in take(peer, topic, 10**6, 0.0)), f"{topic}: commanded while hung"
+                assert all(m["command"] == ZERO_COMMAND for m in take(peer, topic, 10**6, 0.0)), (
+                    f"{topic}: commanded while hung"
+                )
             daemon.tell("resume")
     assert daemon.process.returncode == 0
 
@@ -282,9 +294,18 @@ def analytic_run(ros_env, test_robot, tmp_path_factory):
     for the test robot (not commanding) writing --output."""
     root = tmp_path_factory.mktemp("daemon_analytic")
     q = joints(test_robot)
-    meta = RecordingMeta(width=ANALYTIC.width, height=ANALYTIC.height, fx=ANALYTIC.fx, fy=ANALYTIC.fy, cx=ANALYTIC.cx,
-                         cy=ANALYTIC.cy, depth_unit_m=0.001, T_camera_base=T_CAMERA_BASE,
-                         joint_names=test_robot.joint_names, robot="test_dual_arm")
+    meta = RecordingMeta(
+        width=ANALYTIC.width,
+        height=ANALYTIC.height,
+        fx=ANALYTIC.fx,
+        fy=ANALYTIC.fy,
+        cx=ANALYTIC.cx,
+        cy=ANALYTIC.cy,
+        depth_unit_m=0.001,
+        T_camera_base=T_CAMERA_BASE,
+        joint_names=test_robot.joint_names,
+        robot="test_dual_arm",
+    )
     with RecordingWriter(root / "recording", meta) as writer:
         for i, gap in enumerate(np.linspace(0.2, 0.04, 6)):
             writer.add(100.0 + i / 30, rendered(test_robot, ANALYTIC, gap_m=gap)[2].depth, q)
@@ -365,16 +386,23 @@ def test_malformed_messages_are_skipped_and_reported(analytic_run, test_robot):
     send_joints(peer, t, names, first.joints)
 
     def rejected_at_least(n: int) -> dict:
-        return daemon.wait_for(lambda r: "metrics" in r and r["metrics"]["rejected_total"] >= before_total + n,
-                               start=mark)["metrics"]
+        return daemon.wait_for(
+            lambda r: "metrics" in r and r["metrics"]["rejected_total"] >= before_total + n, start=mark
+        )["metrics"]
 
     # one image at a time: the depth subscription keeps only the newest message (queue_size=1)
-    peer("publish", DEPTH_TOPIC, fields=image_fields(t, np.zeros((ANALYTIC.height, ANALYTIC.width * 3), np.uint8), "rgb8"))
+    peer(
+        "publish",
+        DEPTH_TOPIC,
+        fields=image_fields(t, np.zeros((ANALYTIC.height, ANALYTIC.width * 3), np.uint8), "rgb8"),
+    )
     rejected_at_least(2)
     peer("publish", DEPTH_TOPIC, fields=image_fields(t, np.zeros((10, 10), np.uint16), "16UC1"))
     metrics = rejected_at_least(3)
-    assert metrics["rejected"] == {"joint state": before["rejected"].get("joint state", 0) + 1,
-                                   "depth image": before["rejected"].get("depth image", 0) + 2}
+    assert metrics["rejected"] == {
+        "joint state": before["rejected"].get("joint state", 0) + 1,
+        "depth image": before["rejected"].get("depth image", 0) + 2,
+    }
     messages = " ".join(r["message"] for r in daemon.records)
     # the bridge logs the first rejection per input and then at most one a second (the previous test's
     # order probe names an unknown joint too), so the wrong size is only counted
@@ -394,7 +422,9 @@ def test_sigint_stops_cleanly(analytic_run):
 
 def run_cli(args: list[str], env: dict | None = None) -> subprocess.CompletedProcess:
     code = "from baxter_guard.cli import main; main()"
-    return subprocess.run([sys.executable, "-c", code, "run", *args], env=env, capture_output=True, text=True, timeout=60)
+    return subprocess.run(
+        [sys.executable, "-c", code, "run", *args], env=env, capture_output=True, text=True, timeout=60
+    )
 
 
 def test_missing_calibration_names_the_file(tmp_path):
@@ -424,7 +454,9 @@ def test_sigterm_stops_cleanly(ros_env, test_robot, tmp_path):
     """SIGTERM (how systemd stops a service) ends the daemon like SIGINT: exit 0, 'stopped' logged."""
     robot = {"name": "test_dual_arm", "urdf": URDF_DIR / "test_dual_arm.urdf"}
     args = write_inputs(tmp_path, robot, ANALYTIC, T_CAMERA_BASE)
-    daemon = DaemonProcess(["--source", "ros", "--depth-topic", DEPTH_TOPIC, "--metrics-interval", "0.2", *args], ros_env)
+    daemon = DaemonProcess(
+        ["--source", "ros", "--depth-topic", DEPTH_TOPIC, "--metrics-interval", "0.2", *args], ros_env
+    )
     try:
         daemon.wait_for(lambda r: "metrics" in r)  # up and looping
         daemon.process.send_signal(signal.SIGTERM)

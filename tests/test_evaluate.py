@@ -17,7 +17,6 @@ from baxter_guard.metrics import SceneScore
 from baxter_guard.replay import METHODS, method_config, replay
 from baxter_guard.result import ARMS
 from baxter_guard.sim.scenes import SCENES
-
 from test_cli import run
 
 KEYS = {"detection_accuracy", "robot_iou", "unnecessary_avoidance", "median_distance_error_m", "fps"}
@@ -77,7 +76,12 @@ def test_evaluate_writes_every_method_scene_and_figure(evaluation):
     assert set(results["scenes"]) == set(SCENE_SET)
     for scene in results["scenes"].values():
         assert set(scene) == set(results["methods"])
-    for name in ("hand_approach_forearm_segmentation", "hand_approach_forearm_distance", "hand_passing_distance", "summary"):
+    for name in (
+        "hand_approach_forearm_segmentation",
+        "hand_approach_forearm_distance",
+        "hand_passing_distance",
+        "summary",
+    ):
         with Image.open(evaluation / "figures" / f"{name}.png") as image:
             assert image.width > 300
     assert (evaluation / "recordings" / "hand_passing" / "meta.json").is_file()
@@ -115,8 +119,17 @@ def test_a_guard_that_reports_nothing_scores_the_share_without_obstacles(evaluat
     none or at least d_obs, counted from truth.jsonl."""
     (tmp_path / "blind.toml").write_text("[roi]\nradius_m = 0.001\n")
     blind = tmp_path / "blind"
-    args = ["evaluate", "-o", str(blind), "--recordings", str(evaluation / "recordings"), "--methods", "guard",
-            "--config", str(tmp_path / "blind.toml")]
+    args = [
+        "evaluate",
+        "-o",
+        str(blind),
+        "--recordings",
+        str(evaluation / "recordings"),
+        "--methods",
+        "guard",
+        "--config",
+        str(tmp_path / "blind.toml"),
+    ]
     for scene in SCENE_SET:
         args += ["--scenes", scene]
     result = run(*args)
@@ -124,8 +137,12 @@ def test_a_guard_that_reports_nothing_scores_the_share_without_obstacles(evaluat
     accuracy = json.loads((blind / "results.json").read_text())["methods"]["guard"]["detection_accuracy"]
 
     d_obs = GuardConfig().obstacles.obstacle_radius_m
-    truths = [t["arms"][arm]["distance"] for scene in SCENE_SET
-              for t in jsonl(evaluation / "recordings" / scene / "truth.jsonl") for arm in ARMS]
+    truths = [
+        t["arms"][arm]["distance"]
+        for scene in SCENE_SET
+        for t in jsonl(evaluation / "recordings" / scene / "truth.jsonl")
+        for arm in ARMS
+    ]
     clear = sum(d is None or d >= d_obs for d in truths)
     assert 0 < clear < len(truths)  # the hand comes within d_obs in some frames: nothing reported is wrong there
     assert accuracy == clear / len(truths)

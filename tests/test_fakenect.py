@@ -27,8 +27,10 @@ from test_cli import run as run_cli
 from test_daemon import DaemonProcess, take, write_inputs
 from test_ros_bridge import Peer, ros_env, send_joints  # noqa: F401  (ros_env is a fixture)
 
-pytestmark = [pytest.mark.filterwarnings("ignore:notifyAll:DeprecationWarning"),
-              pytest.mark.skipif(shutil.which("fakenect") is None, reason="needs Debian's libfreenect-bin")]
+pytestmark = [
+    pytest.mark.filterwarnings("ignore:notifyAll:DeprecationWarning"),
+    pytest.mark.skipif(shutil.which("fakenect") is None, reason="needs Debian's libfreenect-bin"),
+]
 
 KINECT = CameraConfig()  # 640x480, the only size a Kinect v1 dump has
 GAPS_M = (0.25, 0.18, 0.12, 0.08, 0.05, 0.03)
@@ -40,9 +42,18 @@ ROBOT = {"name": "test_dual_arm", "urdf": URDF_DIR / "test_dual_arm.urdf"}
 def recording(test_robot, tmp_path_factory) -> Recording:
     """The analytic scene at Kinect resolution, the obstacle closing in on the left arm, at 10 Hz."""
     root = tmp_path_factory.mktemp("fakenect")
-    meta = RecordingMeta(width=KINECT.width, height=KINECT.height, fx=KINECT.fx, fy=KINECT.fy, cx=KINECT.cx,
-                         cy=KINECT.cy, depth_unit_m=0.001, T_camera_base=T_CAMERA_BASE,
-                         joint_names=test_robot.joint_names, robot="test_dual_arm")
+    meta = RecordingMeta(
+        width=KINECT.width,
+        height=KINECT.height,
+        fx=KINECT.fx,
+        fy=KINECT.fy,
+        cx=KINECT.cx,
+        cy=KINECT.cy,
+        depth_unit_m=0.001,
+        T_camera_base=T_CAMERA_BASE,
+        joint_names=test_robot.joint_names,
+        robot="test_dual_arm",
+    )
     with RecordingWriter(root / "recording", meta) as writer:
         for i, gap in enumerate(GAPS_M):
             writer.add(200.0 + 0.1 * i, rendered(test_robot, KINECT, gap_m=gap)[2].depth, joints(test_robot))
@@ -66,7 +77,7 @@ def test_dump_is_what_fakenect_record_writes(recording, tmp_path):
     for name, frame in zip(names, recording):
         data = (tmp_path / "dump" / name).read_bytes()
         assert data.startswith(header) and len(data) == len(header) + 640 * 480 * 2
-        raw = np.frombuffer(data[len(header):], "=u2").reshape(480, 640)
+        raw = np.frombuffer(data[len(header) :], "=u2").reshape(480, 640)
         assert np.array_equal(raw, independent_raw(frame.depth))
     assert summary.frames == len(GAPS_M) and summary.lost_pixels == 0
     depth_m = recording.frame(0).depth[recording.frame(0).depth > 0] / 1000.0
@@ -84,8 +95,18 @@ def test_out_of_range_depth_is_no_reading():
 
 def test_a_recording_of_another_size_is_refused(test_robot, tmp_path):
     small = CameraConfig(width=160, height=120, fx=131.25, fy=131.25, cx=79.5, cy=59.5)
-    meta = RecordingMeta(width=160, height=120, fx=small.fx, fy=small.fy, cx=small.cx, cy=small.cy, depth_unit_m=0.001,
-                         T_camera_base=T_CAMERA_BASE, joint_names=test_robot.joint_names, robot="test_dual_arm")
+    meta = RecordingMeta(
+        width=160,
+        height=120,
+        fx=small.fx,
+        fy=small.fy,
+        cx=small.cx,
+        cy=small.cy,
+        depth_unit_m=0.001,
+        T_camera_base=T_CAMERA_BASE,
+        joint_names=test_robot.joint_names,
+        robot="test_dual_arm",
+    )
     with RecordingWriter(tmp_path / "small", meta) as writer:
         writer.add(0.0, rendered(test_robot, small)[2].depth, joints(test_robot))
     with pytest.raises(RecordingError, match="a Kinect v1 dump is 640x480, the recording is 160x120"):
@@ -114,8 +135,11 @@ def test_record_through_libfreenect_under_fakenect(ros_env, recording, test_robo
     assert done.returncode == 0, done.stderr
     assert "6 frames to" in done.stdout and "0 of" in done.stdout
     args = write_inputs(tmp_path, ROBOT, KINECT, T_CAMERA_BASE)
-    recorder = DaemonProcess(["--source", "freenect", "--freenect-depth", "raw", "-o", str(tmp_path / "again"), *args],
-                             fakenect_env(ros_env, tmp_path / "dump"), command="record")
+    recorder = DaemonProcess(
+        ["--source", "freenect", "--freenect-depth", "raw", "-o", str(tmp_path / "again"), *args],
+        fakenect_env(ros_env, tmp_path / "dump"),
+        command="record",
+    )
     peer = Peer(ros_env)
     q = joints(test_robot)
     try:
@@ -166,12 +190,14 @@ def test_no_kinect_is_a_clear_error(ros_env, tmp_path):
 
 
 def test_freenect_needs_the_kinect_size(tmp_path):
-    args = write_inputs(tmp_path, ROBOT, CameraConfig(width=320, height=240, fx=262.5, fy=262.5, cx=159.5, cy=119.5),
-                        T_CAMERA_BASE)
+    args = write_inputs(
+        tmp_path, ROBOT, CameraConfig(width=320, height=240, fx=262.5, fy=262.5, cx=159.5, cy=119.5), T_CAMERA_BASE
+    )
     done = run_cli("record", "-o", str(tmp_path / "rec"), *args, "--source", "freenect")
     assert done.returncode == 2
     assert "--source freenect delivers 640x480 at 30 fps; the configuration's camera is 320x240" in " ".join(
-        done.stderr.split())
+        done.stderr.split()
+    )
 
 
 def test_daemon_under_fakenect_matches_replay(ros_env, recording, test_robot, tmp_path):
@@ -189,8 +215,10 @@ def test_daemon_under_fakenect_matches_replay(ros_env, recording, test_robot, tm
     lead_in = Recording.open(tmp_path / "lead_in")
     write_dump(lead_in, tmp_path / "dump")
     args = write_inputs(tmp_path, ROBOT, KINECT, T_CAMERA_BASE)
-    daemon = DaemonProcess(["--source", "freenect", "--freenect-depth", "raw", "-o", str(tmp_path / "out"), *args],
-                           fakenect_env(ros_env, tmp_path / "dump"))
+    daemon = DaemonProcess(
+        ["--source", "freenect", "--freenect-depth", "raw", "-o", str(tmp_path / "out"), *args],
+        fakenect_env(ros_env, tmp_path / "dump"),
+    )
     peer = Peer(ros_env)
     q = joints(test_robot)
     try:
@@ -214,7 +242,7 @@ def test_daemon_under_fakenect_matches_replay(ros_env, recording, test_robot, tm
     # frame to frame), without the conversion
     config = config_from_dict({"robot": {key: str(value) for key, value in ROBOT.items()}})
     guard = recording_guard(lead_in, config)
-    processed = list(lead_in)[-len(lines):]
+    processed = list(lead_in)[-len(lines) :]
     expected = [guard.step(f.depth, lead_in.meta.joints_for(guard.joint_names, f.joints), f.t) for f in processed]
     for i, (line, result) in enumerate(zip(lines, expected)):
         got, want = line["arms"]["left"]["distance_raw"], result.arms["left"].distance_raw
@@ -222,16 +250,21 @@ def test_daemon_under_fakenect_matches_replay(ros_env, recording, test_robot, tm
         if want is not None:
             assert abs(got - want) <= 0.01, (i, got, want)
     assert len(published) == len(lines)
-    tail = published[-len(GAPS_M):]
-    for p, line in zip(tail, lines[-len(GAPS_M):]):
+    tail = published[-len(GAPS_M) :]
+    for p, line in zip(tail, lines[-len(GAPS_M) :]):
         d = line["arms"]["left"]["distance"]
         assert (np.isnan(p) and d is None) or p == pytest.approx(d, abs=1e-9)
 
 
 def source_statuses(env: dict) -> dict[str, dict]:
     """`baxter-guard sources --json` under `env`, by source name."""
-    done = subprocess.run([sys.executable, "-c", "from baxter_guard.cli import main; main()", "sources", "--json"],
-                          env=env, capture_output=True, text=True, timeout=60)
+    done = subprocess.run(
+        [sys.executable, "-c", "from baxter_guard.cli import main; main()", "sources", "--json"],
+        env=env,
+        capture_output=True,
+        text=True,
+        timeout=60,
+    )
     assert done.returncode == 0, done.stderr
     return {s["name"]: s for s in json.loads(done.stdout)}
 
@@ -243,12 +276,20 @@ def sources_here(ros_env) -> dict[str, dict]:
 
 def test_sources_names_the_absent_sensors(sources_here):
     """Without a sensor attached, `sources` says which one is missing."""
-    attached = [name for name, count in (("a Kinect v1", _core.freenect_device_count()),
-                                         ("an OpenNI2 device", len(_core.openni2_device_uris()))) if count]
+    attached = [
+        name
+        for name, count in (
+            ("a Kinect v1", _core.freenect_device_count()),
+            ("an OpenNI2 device", len(_core.openni2_device_uris())),
+        )
+        if count
+    ]
     if attached:
         pytest.skip(f"{' and '.join(attached)} attached: the no-device messages cannot be checked")
     assert not sources_here["freenect"]["available"] and "no Kinect v1 on USB" in sources_here["freenect"]["detail"]
-    assert not sources_here["openni2"]["available"] and "no OpenNI2 device attached" in sources_here["openni2"]["detail"]
+    assert (
+        not sources_here["openni2"]["available"] and "no OpenNI2 device attached" in sources_here["openni2"]["detail"]
+    )
 
 
 def test_sources_says_what_works_here(ros_env, sources_here, tmp_path):

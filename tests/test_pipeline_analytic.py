@@ -7,11 +7,10 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from baxter_guard.analytic import KIND_OBSTACLE, KIND_OBJECT, KIND_ROBOT, true_arm_distance, visible_points
+from baxter_guard.analytic import KIND_OBJECT, KIND_OBSTACLE, KIND_ROBOT, true_arm_distance, visible_points
 from baxter_guard.config import GuardConfig, config_from_dict
 from baxter_guard.guard import Guard
 from baxter_guard.result import LABEL_OBJECT, LABEL_OBSTACLE, LABEL_ROBOT
-
 from scenes import CAPSULE_RADIUS, T_CAMERA_BASE, TEST_ROBOT_THRESHOLD_M, joints, rendered
 
 
@@ -30,11 +29,13 @@ def fine_config() -> GuardConfig:
 
 @pytest.fixture(scope="module")
 def fine_robot(fine_config):
+    from baxter_guard.config import RobotConfig
     from baxter_guard.robot import load_robot
     from conftest import URDF_DIR
-    from baxter_guard.config import RobotConfig
 
-    return load_robot(RobotConfig(name="test_dual_arm", urdf=URDF_DIR / "test_dual_arm.urdf"), fine_config.skeleton.spacing_m)
+    return load_robot(
+        RobotConfig(name="test_dual_arm", urdf=URDF_DIR / "test_dual_arm.urdf"), fine_config.skeleton.spacing_m
+    )
 
 
 def test_roi_point_count_matches_an_independent_count(test_robot):
@@ -82,15 +83,21 @@ def test_sphere_radii_converge_to_the_cylinder_radius(fine_robot, fine_config):
     # 0.75; the paper's max is q = 1). On a cylinder of radius r the points of x_k lie within
     # spacing/2 of it along the axis, so r_k = sqrt(r^2 + (q spacing/2)^2): r + 0.70 mm here (the
     # max would give r + 1.23 mm); depth rounded to millimetres moves it by a fraction of that.
-    quantile_radius = np.hypot(CAPSULE_RADIUS, fine_config.sphere_model.radius_quantile * fine_config.skeleton.spacing_m / 2)
+    quantile_radius = np.hypot(
+        CAPSULE_RADIUS, fine_config.sphere_model.radius_quantile * fine_config.skeleton.spacing_m / 2
+    )
     assert np.median(radii) == pytest.approx(quantile_radius, abs=3e-4)
     assert (np.abs(radii - CAPSULE_RADIUS) < 0.005).mean() > 0.8
 
 
 def test_object_near_the_end_effector_is_not_an_obstacle(test_robot):
     """Eq. 11: the paper's object to operate is any superpixel whose mean is within d_pd of an end-effector."""
-    config = config_from_dict({"method": {"name": "proposed"}, "self_identification": {"robot_threshold_m": TEST_ROBOT_THRESHOLD_M}})
-    _, _, image = rendered(test_robot, config.camera, with_obstacle=False, object_centre_y_m=0.82)  # 9 cm beyond the tool
+    config = config_from_dict(
+        {"method": {"name": "proposed"}, "self_identification": {"robot_threshold_m": TEST_ROBOT_THRESHOLD_M}}
+    )
+    _, _, image = rendered(
+        test_robot, config.camera, with_obstacle=False, object_centre_y_m=0.82
+    )  # 9 cm beyond the tool
     result = run(test_robot, config, image.depth, 5)
     object_px = image.kind == KIND_OBJECT
     assert object_px.sum() > 100

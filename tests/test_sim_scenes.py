@@ -22,12 +22,15 @@ from baxter_guard.sim.scenes import SCENES, build_scene
 from baxter_guard.sim.simulate import SCENE_FILE, simulate
 from baxter_guard.sim.truth import frame_truth
 from baxter_guard.sim.world import LEFT, RIGHT, World
-
 from mesh_raycast import first_hits
 from triangle_distance import point_mesh_distance, points_mesh_distance
 
-TRUTH_CAMERA = CameraConfig(width=160, height=120, fx=131.25, fy=131.25, cx=79.5, cy=59.5)  # the Kinect's view, 1/16 of its pixels
-SIMULATED_SCENES = sorted(name for name in SCENES if name not in COMPOSITED_SCENES)  # (composited: real depth, test_composited.py)
+TRUTH_CAMERA = CameraConfig(
+    width=160, height=120, fx=131.25, fy=131.25, cx=79.5, cy=59.5
+)  # the Kinect's view, 1/16 of its pixels
+SIMULATED_SCENES = sorted(
+    name for name in SCENES if name not in COMPOSITED_SCENES
+)  # (composited: real depth, test_composited.py)
 
 
 @pytest.fixture(scope="module")
@@ -45,7 +48,9 @@ def test_unknown_scene_names_the_known_ones(world):
         build_scene("nope", world)
 
 
-@pytest.mark.parametrize("name", ["hand_approach_forearm", "hand_near_elbow", "hand_occluding", "box_in_gripper_hand_left"])
+@pytest.mark.parametrize(
+    "name", ["hand_approach_forearm", "hand_near_elbow", "hand_occluding", "box_in_gripper_hand_left"]
+)
 def test_hands_stop_at_the_scripted_gap(scenes, world, name):
     scene = scenes[name]
     start, end = scene.state(0.0), scene.state(1.0)
@@ -57,8 +62,12 @@ def test_hands_stop_at_the_scripted_gap(scenes, world, name):
 
 def test_passing_hand_never_comes_nearer_than_045(scenes, world):
     scene = scenes["hand_passing"]
-    gaps = [world.palm_gap(next(b for b in scene.state(p).props if b.name == "hand_palm").T_base_body[:3, 3], LEFT, scene.q_ready)
-            for p in np.linspace(0, 1, 41)]
+    gaps = [
+        world.palm_gap(
+            next(b for b in scene.state(p).props if b.name == "hand_palm").T_base_body[:3, 3], LEFT, scene.q_ready
+        )
+        for p in np.linspace(0, 1, 41)
+    ]
     assert min(gaps) == pytest.approx(0.45, abs=0.01)
     assert min(gaps) >= 0.45 - 1e-3
 
@@ -80,8 +89,9 @@ def test_true_distance_matches_brute_force(scenes, world):
     scene = scenes["hand_near_elbow"]
     state = scene.state(1.0)
     bodies = world.meshes.bodies(state.q) + state.props
-    depth, hits = KinectModel.ideal().render(PreparedScene(bodies, world.T_camera_base), GuardConfig().camera,
-                                             np.random.default_rng(0))
+    depth, hits = KinectModel.ideal().render(
+        PreparedScene(bodies, world.T_camera_base), GuardConfig().camera, np.random.default_rng(0)
+    )
     labels, arms = frame_truth(world.surfaces, hits, bodies, depth, world.T_camera_base)
     assert {LABEL_ROBOT, LABEL_OBSTACLE, LABEL_OTHER} <= set(np.unique(labels))
     left = arms["left"]
@@ -148,8 +158,9 @@ def test_truth_against_an_independent_ray_cast_and_brute_force(scenes, world, na
 def test_held_box_is_the_object_and_not_an_obstacle_of_the_right_arm(scenes, world):
     state = scenes["box_in_gripper_hand_left"].state(1.0)
     bodies = world.meshes.bodies(state.q) + state.props
-    depth, hits = KinectModel.ideal().render(PreparedScene(bodies, world.T_camera_base), GuardConfig().camera,
-                                             np.random.default_rng(0))
+    depth, hits = KinectModel.ideal().render(
+        PreparedScene(bodies, world.T_camera_base), GuardConfig().camera, np.random.default_rng(0)
+    )
     labels, arms = frame_truth(world.surfaces, hits, bodies, depth, world.T_camera_base)
     assert np.count_nonzero(labels == LABEL_OBJECT) > 100
     assert arms["right"].distance > 0.3  # the hand is at the left arm
@@ -183,8 +194,11 @@ def test_simulate_then_replay(tmp_path, world):
     assert json.loads((recording_dir / SCENE_FILE).read_text())["parameters"] == seeded.parameters()
     again = simulate(world, "hand_approach_forearm", tmp_path / "rec2", GuardConfig().camera, frames=3, seed=4)
     assert all(np.array_equal(a.depth, b.depth) for a, b in zip(frames, Recording.open(again)))
-    other = Recording.open(simulate(world, "hand_approach_forearm", tmp_path / "rec3", GuardConfig().camera, frames=1,
-                                    seed=4, nominal=True))
+    other = Recording.open(
+        simulate(
+            world, "hand_approach_forearm", tmp_path / "rec3", GuardConfig().camera, frames=1, seed=4, nominal=True
+        )
+    )
     nominal = build_scene("hand_approach_forearm", world)
     assert nominal.gap_m - 1e-3 <= next(iter(other)).truth_arms["left"]["distance"] <= nominal.gap_m + 0.03
     summary = replay(recording_dir, tmp_path / "out", GuardConfig(), labels=True)

@@ -34,20 +34,48 @@ def assert_systemd_accepts(unit: Path) -> None:
 
 
 def test_unit_runs_this_installation_with_absolute_paths(tmp_path):
-    (tmp_path / "guard.toml").write_text("[robot]\nname = \"baxter\"\n")
+    (tmp_path / "guard.toml").write_text('[robot]\nname = "baxter"\n')
     (tmp_path / "calibration.json").write_text("{}")
     env = {**os.environ, "ROS_MASTER_URI": "http://baxter.local:11311", "ROS_IP": "10.0.0.5"}
     env.pop("ROS_HOSTNAME", None)
-    done = subprocess.run([*CLI, "--config", "guard.toml", "--calibration", "calibration.json", "--source", "freenect",
-                           "--command", "--results", "runs", "-o", "baxter-guard.service"],
-                          cwd=tmp_path, env=env, capture_output=True, text=True, timeout=60)
+    done = subprocess.run(
+        [
+            *CLI,
+            "--config",
+            "guard.toml",
+            "--calibration",
+            "calibration.json",
+            "--source",
+            "freenect",
+            "--command",
+            "--results",
+            "runs",
+            "-o",
+            "baxter-guard.service",
+        ],
+        cwd=tmp_path,
+        env=env,
+        capture_output=True,
+        text=True,
+        timeout=60,
+    )
     assert done.returncode == 0, done.stderr
     text = (tmp_path / "baxter-guard.service").read_text()
     keys = unit_lines(text)
     assert shlex.split(keys["ExecStart"][0]) == [
-        str(Path(sys.executable).parent / "baxter-guard"), "run", "--config", str(tmp_path / "guard.toml"),
-        "--calibration", str(tmp_path / "calibration.json"), "--source", "freenect", "--json-logs", "--command",
-        "--output", str(tmp_path / "runs")]
+        str(Path(sys.executable).parent / "baxter-guard"),
+        "run",
+        "--config",
+        str(tmp_path / "guard.toml"),
+        "--calibration",
+        str(tmp_path / "calibration.json"),
+        "--source",
+        "freenect",
+        "--json-logs",
+        "--command",
+        "--output",
+        str(tmp_path / "runs"),
+    ]
     assert keys["Environment"] == ["ROS_MASTER_URI=http://baxter.local:11311", "ROS_IP=10.0.0.5"]
     assert keys["KillSignal"] == ["SIGTERM"] and keys["Restart"] == ["on-failure"]
     assert keys["WorkingDirectory"] == [str(tmp_path)]
@@ -60,8 +88,18 @@ def test_missing_configuration_is_named(tmp_path):
     assert f"configuration file {tmp_path / 'absent.toml'} not found" in " ".join(done.stderr.split())
 
 
-@pytest.mark.parametrize("value, word", [("plain", "plain"), ("a b", '"a b"'), ("x'y", '"x\'y"'), ('q"\\', '"q\\"\\\\"'),
-                                         ("50%", "50%%"), ("$HOME", "$$HOME"), ("", '""')])
+@pytest.mark.parametrize(
+    "value, word",
+    [
+        ("plain", "plain"),
+        ("a b", '"a b"'),
+        ("x'y", '"x\'y"'),
+        ('q"\\', '"q\\"\\\\"'),
+        ("50%", "50%%"),
+        ("$HOME", "$$HOME"),
+        ("", '""'),
+    ],
+)
 def test_words_are_quoted_for_systemd(value, word):
     from baxter_guard.daemon.unit import systemd_quote
 
@@ -73,10 +111,20 @@ def test_unit_with_spaces_in_paths_verifies(tmp_path):
     from baxter_guard.daemon.unit import systemd_unit
 
     (tmp_path / "a b").mkdir()
-    text = systemd_unit(Path("/usr/bin/true"), ["--config", str(tmp_path / "a b" / "guard.toml")], "root", tmp_path,
-                        {"ROS_HOME": str(tmp_path / "a b")})
+    text = systemd_unit(
+        Path("/usr/bin/true"),
+        ["--config", str(tmp_path / "a b" / "guard.toml")],
+        "root",
+        tmp_path,
+        {"ROS_HOME": str(tmp_path / "a b")},
+    )
     keys = unit_lines(text)
     assert shlex.split(keys["Environment"][0]) == [f"ROS_HOME={tmp_path / 'a b'}"]
-    assert shlex.split(keys["ExecStart"][0]) == ["/usr/bin/true", "run", "--config", str(tmp_path / "a b" / "guard.toml")]
+    assert shlex.split(keys["ExecStart"][0]) == [
+        "/usr/bin/true",
+        "run",
+        "--config",
+        str(tmp_path / "a b" / "guard.toml"),
+    ]
     (tmp_path / "t.service").write_text(text)
     assert_systemd_accepts(tmp_path / "t.service")

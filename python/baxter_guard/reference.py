@@ -78,8 +78,11 @@ def nearest_index(points: np.ndarray, centres: np.ndarray) -> tuple[np.ndarray, 
     squared = np.empty(len(points))
     for start in range(0, len(points), _CHUNK):
         block = points[start : start + _CHUNK]
-        d2 = ((block[:, 0, None] - centres[None, :, 0]) ** 2 + (block[:, 1, None] - centres[None, :, 1]) ** 2
-              + (block[:, 2, None] - centres[None, :, 2]) ** 2)
+        d2 = (
+            (block[:, 0, None] - centres[None, :, 0]) ** 2
+            + (block[:, 1, None] - centres[None, :, 1]) ** 2
+            + (block[:, 2, None] - centres[None, :, 2]) ** 2
+        )
         rows = slice(start, start + len(block))
         index[rows] = np.argmin(d2, axis=1)
         squared[rows] = d2[np.arange(len(block)), index[rows]]
@@ -150,10 +153,21 @@ def _floats(text: str | None, default: tuple[float, float, float]) -> np.ndarray
 
 def _rpy(roll: float, pitch: float, yaw: float) -> np.ndarray:
     """URDF's fixed-axis roll, pitch, yaw: R = Rz(yaw) Ry(pitch) Rx(roll)."""
-    cr, sr, cp, sp, cy, sy = math.cos(roll), math.sin(roll), math.cos(pitch), math.sin(pitch), math.cos(yaw), math.sin(yaw)
-    return np.array([[cy * cp, cy * sp * sr - sy * cr, cy * sp * cr + sy * sr],
-                     [sy * cp, sy * sp * sr + cy * cr, sy * sp * cr - cy * sr],
-                     [-sp, cp * sr, cp * cr]])
+    cr, sr, cp, sp, cy, sy = (
+        math.cos(roll),
+        math.sin(roll),
+        math.cos(pitch),
+        math.sin(pitch),
+        math.cos(yaw),
+        math.sin(yaw),
+    )
+    return np.array(
+        [
+            [cy * cp, cy * sp * sr - sy * cr, cy * sp * cr + sy * sr],
+            [sy * cp, sy * sp * sr + cy * cr, sy * sp * cr - cy * sr],
+            [-sp, cp * sr, cp * cr],
+        ]
+    )
 
 
 def _axis_angle(axis: np.ndarray, angle: float) -> np.ndarray:
@@ -195,8 +209,16 @@ class UrdfKinematics:
                 T[:3, 3] = _floats(origin.get("xyz"), (0.0, 0.0, 0.0))
             axis_element = element.find("axis")
             axis = _floats(None if axis_element is None else axis_element.get("xyz"), (1.0, 0.0, 0.0))
-            self.joints.append(UrdfJoint(element.get("name"), kind, element.find("parent").get("link"),
-                                         element.find("child").get("link"), T, axis / np.linalg.norm(axis)))
+            self.joints.append(
+                UrdfJoint(
+                    element.get("name"),
+                    kind,
+                    element.find("parent").get("link"),
+                    element.find("child").get("link"),
+                    T,
+                    axis / np.linalg.norm(axis),
+                )
+            )
         links = [link.get("name") for link in root.findall("link")]
         children = {j.child for j in self.joints}
         roots = [link for link in links if link not in children]
@@ -238,8 +260,10 @@ class ReferenceSkeleton:
     def __init__(self, urdf_path: str | Path, spec: SkeletonSpec, spacing_m: float, joint_names: Sequence[str]):
         self.kinematics = UrdfKinematics(urdf_path)
         if sorted(joint_names) != sorted(self.kinematics.movable_joint_names):
-            raise ValueError(f"joint names {list(joint_names)} are not the URDF's movable joints "
-                             f"{self.kinematics.movable_joint_names}")
+            raise ValueError(
+                f"joint names {list(joint_names)} are not the URDF's movable joints "
+                f"{self.kinematics.movable_joint_names}"
+            )
         self.joint_names = list(joint_names)
         self.spacing_m = float(spacing_m)
         self.segments: list[tuple[PointSpec, PointSpec, int, bool, bool]] = []  # start, end, arm, movable, closes
@@ -384,8 +408,13 @@ def robot_superpixels(labels: np.ndarray, d: np.ndarray, k: int, threshold: floa
 
 
 def update_spheres(
-    points: np.ndarray, k_star: np.ndarray, centres: np.ndarray, previous_radii: np.ndarray,
-    filter_factor: float, min_points: int, radius_quantile: float = 1.0,
+    points: np.ndarray,
+    k_star: np.ndarray,
+    centres: np.ndarray,
+    previous_radii: np.ndarray,
+    filter_factor: float,
+    min_points: int,
+    radius_quantile: float = 1.0,
 ) -> tuple[np.ndarray, np.ndarray]:
     """Model update law (§3.3.3, eq. 10): robot points `points` join their nearest sphere k*(p);
     a sphere with n_k >= T_k gets r_k = the ceil(q n_k)-th smallest |p - x_k| (q = 1: the paper's
@@ -408,8 +437,12 @@ def update_spheres(
 
 
 def classify_superpixels(
-    means: np.ndarray, sizes: np.ndarray, is_robot: np.ndarray, skeleton: SkeletonFrame,
-    object_radius: float, obstacle_radius: float,
+    means: np.ndarray,
+    sizes: np.ndarray,
+    is_robot: np.ndarray,
+    skeleton: SkeletonFrame,
+    object_radius: float,
+    obstacle_radius: float,
 ) -> tuple[np.ndarray, np.ndarray]:
     """Eq. 11-12: (superpixel labels int8, obstacle arms uint8 bit 0 left, bit 1 right). Non-robot,
     non-empty superpixels with |mu - end-effector| < d_pd for either end-effector are the object;
@@ -510,11 +543,15 @@ class ReferencePipeline:
         if T.shape != (4, 4) or not np.isfinite(T).all():
             raise ValueError(f"T_camera_base must be a finite 4x4 matrix, got shape {T.shape}")
         if config.method.name not in ("proposed", "previous"):
-            raise ValueError(f"the numpy reference implements the paper's method ('proposed') and the previous one, "
-                             f"not method.name = {config.method.name!r}")
+            raise ValueError(
+                f"the numpy reference implements the paper's method ('proposed') and the previous one, "
+                f"not method.name = {config.method.name!r}"
+            )
         self.config = config
         self.robot = robot
-        self.skeleton = ReferenceSkeleton(robot.urdf_path, robot.skeleton.spec, robot.skeleton.spacing_m, robot.joint_names)
+        self.skeleton = ReferenceSkeleton(
+            robot.urdf_path, robot.skeleton.spec, robot.skeleton.spacing_m, robot.joint_names
+        )
         self.T_camera_base = T
         self.reset()
 
@@ -528,7 +565,9 @@ class ReferencePipeline:
     def _validate(self, depth: np.ndarray, q: np.ndarray) -> np.ndarray:
         cam = self.config.camera
         if not isinstance(depth, np.ndarray) or depth.dtype != np.uint16 or depth.shape != (cam.height, cam.width):
-            got = f"{depth.dtype} array of shape {depth.shape}" if isinstance(depth, np.ndarray) else type(depth).__name__
+            got = (
+                f"{depth.dtype} array of shape {depth.shape}" if isinstance(depth, np.ndarray) else type(depth).__name__
+            )
             raise ValueError(f"depth must be a uint16 array of shape ({cam.height}, {cam.width}), got {got}")
         q = np.asarray(q)
         n = len(self.robot.joint_names)
@@ -557,8 +596,13 @@ class ReferencePipeline:
             stages = self._previous(skeleton, roi_points, roi_pixels, roi_d, lap)
         lap.total()
         return FrameResult(
-            index=index, t=float(t), sphere_centres_camera=skeleton.points_camera.copy(),
-            valid_points=len(points), roi_points=len(roi_points), timings_ms=lap.timings_ms, **stages,
+            index=index,
+            t=float(t),
+            sphere_centres_camera=skeleton.points_camera.copy(),
+            valid_points=len(points),
+            roi_points=len(roi_points),
+            timings_ms=lap.timings_ms,
+            **stages,
         )
 
     def _proposed(self, skeleton, roi_points, roi_pixels, roi_d, k_star, lap) -> dict:
@@ -578,8 +622,13 @@ class ReferencePipeline:
         if self.radii is None or len(self.radii) != K:
             self.radii = np.full(K, cfg.sphere_model.initial_radius_m)
         self.radii, counts = update_spheres(
-            roi_points[on_robot], k_star[on_robot], skeleton.points_camera, self.radii,
-            cfg.sphere_model.filter_factor, cfg.sphere_model.min_points, cfg.sphere_model.radius_quantile,
+            roi_points[on_robot],
+            k_star[on_robot],
+            skeleton.points_camera,
+            self.radii,
+            cfg.sphere_model.filter_factor,
+            cfg.sphere_model.min_points,
+            cfg.sphere_model.radius_quantile,
         )
         lap("self_identification")
         # Stages 7-8: object to operate (eq. 11) and obstacles (eq. 12), pixel labels.
@@ -597,8 +646,14 @@ class ReferencePipeline:
             arms[arm] = self._arm_result(arm, obstacle, measure, spheres)
         lap("collision")
         return dict(
-            labels=labels, superpixel_means_camera=means, superpixel_labels=sp_labels, superpixel_sizes=sizes,
-            superpixel_obstacle_arms=sp_arms, sphere_radii=self.radii.copy(), sphere_counts=counts, arms=arms,
+            labels=labels,
+            superpixel_means_camera=means,
+            superpixel_labels=sp_labels,
+            superpixel_sizes=sizes,
+            superpixel_obstacle_arms=sp_arms,
+            sphere_radii=self.radii.copy(),
+            sphere_counts=counts,
+            arms=arms,
             robot_points=int(on_robot.sum()),
         )
 
@@ -627,9 +682,14 @@ class ReferencePipeline:
         lap("collision")
         K = len(skeleton.points_camera)
         return dict(
-            labels=labels, superpixel_means_camera=np.empty((0, 3)), superpixel_labels=np.empty(0, dtype=np.int8),
-            superpixel_sizes=np.empty(0, dtype=np.int64), superpixel_obstacle_arms=np.empty(0, dtype=np.uint8),
-            sphere_radii=np.zeros(K), sphere_counts=np.zeros(K, dtype=np.int64), arms=arms,
+            labels=labels,
+            superpixel_means_camera=np.empty((0, 3)),
+            superpixel_labels=np.empty(0, dtype=np.int8),
+            superpixel_sizes=np.empty(0, dtype=np.int64),
+            superpixel_obstacle_arms=np.empty(0, dtype=np.uint8),
+            sphere_radii=np.zeros(K),
+            sphere_counts=np.zeros(K, dtype=np.int64),
+            arms=arms,
             robot_points=int(is_robot.sum()),
         )
 
@@ -650,9 +710,12 @@ class ReferencePipeline:
         self.filtered[arm] = p_star
         filtered = collision_pair(p_star[None, :], measure)
         return ArmResult(
-            distance=filtered.distance, distance_raw=raw.distance,
-            p_robot_camera=filtered.p_robot, p_obstacle_camera=p_star.copy(),
-            p_robot_raw_camera=raw.p_robot, p_obstacle_raw_camera=raw.p_obstacle,
+            distance=filtered.distance,
+            distance_raw=raw.distance,
+            p_robot_camera=filtered.p_robot,
+            p_obstacle_camera=p_star.copy(),
+            p_robot_raw_camera=raw.p_robot,
+            p_obstacle_raw_camera=raw.p_obstacle,
             sphere=None if spheres is None else int(spheres[filtered.part]),
             obstacle_points=len(obstacle),
         )
