@@ -1,5 +1,6 @@
 // Bindings of the perception area: configuration structs, Pipeline and FrameResult.
 
+#include "baxter_guard/perception/limits.hpp"
 #include "baxter_guard/perception/pipeline.hpp"
 #include "bindings/numpy_checks.hpp"
 
@@ -31,6 +32,24 @@ void bindPerception(py::module_& m) {
       .value("PREVIOUS", Method::Previous)
       .value("GUARD", Method::Guard);
   py::enum_<Stages>(m, "Stages").value("CORE", Stages::Core).value("PCL_PRIMITIVES", Stages::PclPrimitives);
+
+  // The bounds validate() checks (limits.hpp), under the names python/baxter_guard/config.py imports.
+  m.attr("MAX_IMAGE_PX") = limits::kMaxImagePx;
+  m.attr("MAX_FOCAL_PX") = limits::kMaxFocalPx;
+  m.attr("MAX_DEPTH_UNIT_M") = limits::kMaxDepthUnitM;
+  m.attr("MAX_DEPTH_M") = limits::kMaxDepthM;
+  m.attr("MAX_RADIUS_M") = limits::kMaxRadiusM;
+  m.attr("MAX_ROBOT_DISTANCE_M") = limits::kMaxRobotDistanceM;
+  m.attr("MAX_SUPERPIXELS") = limits::kMaxSuperpixels;
+  m.attr("MAX_KMEANS_ITERATIONS") = limits::kMaxKmeansIterations;
+  m.attr("MAX_KMEANS_WORK") = limits::kMaxKmeansWork;
+  m.attr("MAX_KMEANS_TOLERANCE_M") = limits::kMaxKmeansToleranceM;
+  m.attr("MAX_POINTS") = limits::kMaxPoints;
+  m.attr("MAX_LEARNED_UPDATES") = limits::kMaxLearnedUpdates;
+  m.attr("MAX_NOISE_SIGMA_A_M") = limits::kMaxNoiseSigmaAM;
+  m.attr("MAX_NOISE_SIGMA_B_PER_M") = limits::kMaxNoiseSigmaBPerM;
+  m.attr("MAX_MARGIN_SIGMAS") = limits::kMaxMarginSigmas;
+  m.attr("MAX_MARGIN_MIN_M") = limits::kMaxMarginMinM;
 
   py::class_<Intrinsics>(m, "Intrinsics", "Depth camera of eq. 1 and its valid depth range.")
       .def(py::init<>())

@@ -10,18 +10,31 @@ from typing import Any, Literal
 import yaml
 from pydantic import BaseModel, ConfigDict, Field, ValidationError, model_validator
 
+# The physical ranges of the values (docs/configuration.md lists every key's bounds). Every float
+# is finite; numbers are taken as written (strict: `true` is not 1, "0.4" is not 0.4). The bounds of
+# the values the C++ core also takes (PipelineConfig, Intrinsics) are defined once, in
+# cpp/baxter_guard/perception/limits.hpp, and come from the compiled module, whose validate() checks them.
+from ._core import (
+    MAX_DEPTH_M,  # the depth range: the Kinect v1 reads to about 10 m
+    MAX_DEPTH_UNIT_M,  # metres per depth-image unit
+    MAX_FOCAL_PX,  # focal lengths, pixels: a 4.7° field of view across 8192 pixels
+    MAX_IMAGE_PX,  # image width and height, and the principal point, pixels
+    MAX_KMEANS_ITERATIONS,  # k-means iterations per frame, and on the seeding frame
+    MAX_KMEANS_TOLERANCE_M,
+    MAX_KMEANS_WORK,  # superpixels x max_iterations: a frame's k-means measures ROI points x this distances
+    MAX_LEARNED_UPDATES,
+    MAX_MARGIN_MIN_M,
+    MAX_MARGIN_SIGMAS,
+    MAX_NOISE_SIGMA_A_M,
+    MAX_NOISE_SIGMA_B_PER_M,
+    MAX_POINTS,  # point counts a rule asks for (a 640x480 frame has 307,200 pixels)
+    MAX_RADIUS_M,  # radii and distances around the arms (Baxter's arm reaches 1.2 m)
+    MAX_ROBOT_DISTANCE_M,  # d_TH, the previous method's radius, the object's contact distance, initial radii
+    MAX_SUPERPIXELS,
+)
 from .textfile import read_text
 
-# The physical ranges of the values (docs/configuration.md lists every key's bounds). Every float
-# is finite; numbers are taken as written (strict: `true` is not 1, "0.4" is not 0.4).
-MAX_IMAGE_PX = 8192  # image width and height, and the principal point, pixels
-MAX_FOCAL_PX = 100_000.0  # focal lengths, pixels: a 4.7° field of view across 8192 pixels
-MAX_DEPTH_M = 10.0  # the depth range: the Kinect v1 reads to about 10 m
-MAX_RADIUS_M = 2.0  # radii and distances around the arms (Baxter's arm reaches 1.2 m)
-MAX_SUPERPIXELS = 1000
-MAX_KMEANS_ITERATIONS = 100
-MAX_KMEANS_WORK = 1000  # superpixels x max_iterations: a frame's k-means measures ROI points x this distances
-MAX_POINTS = 100_000  # point counts a rule asks for (a 640x480 frame has 307,200 pixels)
+# Bounds of values only the Python layer uses.
 MAX_GAIN_PER_S = 100.0  # control-law gains, 1/s
 MAX_AGE_S = 10.0  # watchdog ages, seconds
 
@@ -49,7 +62,9 @@ class CameraConfig(_Section):
     fy: float = Field(525.0, gt=0, le=MAX_FOCAL_PX)
     cx: float = Field(319.5, ge=0, le=MAX_IMAGE_PX)
     cy: float = Field(239.5, ge=0, le=MAX_IMAGE_PX)
-    depth_unit_m: float = Field(0.001, gt=0, le=1.0, description="metres per depth-image unit (OpenNI: millimetres)")
+    depth_unit_m: float = Field(
+        0.001, gt=0, le=MAX_DEPTH_UNIT_M, description="metres per depth-image unit (OpenNI: millimetres)"
+    )
     min_depth_m: float = Field(0.5, ge=0, le=MAX_DEPTH_M, description="readings nearer than this are treated as no reading")
     max_depth_m: float = Field(4.0, gt=0, le=MAX_DEPTH_M, description="readings farther than this are treated as no reading")
     fps: int = Field(30, gt=0, le=240, description="frames a second the camera delivers (the OpenNI2 mode asked for)")
@@ -77,7 +92,9 @@ class SuperpixelConfig(_Section):
     seed_iterations: int = Field(
         100, ge=1, le=MAX_KMEANS_ITERATIONS, description="guard method: k-means iterations at most on the frame that seeds the means "
         "(it inherits nothing, so it runs to convergence; the paper's method keeps max_iterations)")
-    tolerance_m: float = Field(1e-4, ge=0, le=0.1, description="stop when no mean moves more than this")
+    tolerance_m: float = Field(
+        1e-4, ge=0, le=MAX_KMEANS_TOLERANCE_M, description="stop when no mean moves more than this"
+    )
 
     @model_validator(mode="after")
     def _work(self) -> SuperpixelConfig:
@@ -89,7 +106,7 @@ class SuperpixelConfig(_Section):
 
 class SelfIdentificationConfig(_Section):
     robot_threshold_m: float = Field(
-        0.10, gt=0, le=1.0,
+        0.10, gt=0, le=MAX_ROBOT_DISTANCE_M,
         description="d_TH: a superpixel with a point this near the skeleton is robot (eq. 9); Remark 5's rule "
         "(just above every robot superpixel's nearest point) on the simulated Baxter gives 0.075 m seen from the "
         "front and 0.092 m seen from the side (the elbow housings)")
@@ -103,17 +120,18 @@ class SelfIdentificationConfig(_Section):
         1.0, gt=0, le=1, description="guard method: the envelope R_k of a sphere is this quantile of its robot "
         "points' distances to x_k, filtered like eq. 10")
     learned_after_updates: int = Field(
-        10, ge=0, le=10000, description="guard method: a sphere's envelope is trusted after this many updates")
+        10, ge=0, le=MAX_LEARNED_UPDATES,
+        description="guard method: a sphere's envelope is trusted after this many updates")
 
 
 class SensorNoiseConfig(_Section):
     """The depth sensor's axial noise, sigma_z(z) = a + b (z - 0.4)^2 (Kinect v1: Nguyen, Izadi & Lovell
     2012), and how far outside the robot's envelope a measured robot point may lie (guard method)."""
 
-    sigma_a_m: float = Field(0.0012, ge=0, le=0.1, description="a of sigma_z, metres")
-    sigma_b_per_m: float = Field(0.0019, ge=0, le=0.1, description="b of sigma_z, 1/metre")
-    margin_sigmas: float = Field(3.0, ge=0, le=10, description="the margin is this many sigma_z")
-    margin_min_m: float = Field(0.01, ge=0, le=0.2, description="the margin is at least this")
+    sigma_a_m: float = Field(0.0012, ge=0, le=MAX_NOISE_SIGMA_A_M, description="a of sigma_z, metres")
+    sigma_b_per_m: float = Field(0.0019, ge=0, le=MAX_NOISE_SIGMA_B_PER_M, description="b of sigma_z, 1/metre")
+    margin_sigmas: float = Field(3.0, ge=0, le=MAX_MARGIN_SIGMAS, description="the margin is this many sigma_z")
+    margin_min_m: float = Field(0.01, ge=0, le=MAX_MARGIN_MIN_M, description="the margin is at least this")
 
 
 class SphereModelConfig(_Section):
@@ -121,7 +139,9 @@ class SphereModelConfig(_Section):
 
     filter_factor: float = Field(0.9, ge=0, lt=1, description="k_fr: weight of the previous radius (eq. 10)")
     min_points: int = Field(20, ge=1, le=MAX_POINTS, description="T_k: a sphere with fewer assigned points is not updated")
-    initial_radius_m: float = Field(0.0, ge=0, le=1.0, description="radius of a sphere before its first update")
+    initial_radius_m: float = Field(
+        0.0, ge=0, le=MAX_ROBOT_DISTANCE_M, description="radius of a sphere before its first update"
+    )
     radius_quantile: float = Field(
         0.75, gt=0, le=1,
         description="raw radius r_k: the ceil(q n)-th smallest distance of the sphere's n points to x_k; 1 is the "
@@ -147,7 +167,9 @@ class ObstacleConfig(_Section):
         True, description="guard method: robot points on an arm's last segment that lie beyond its end-effector frame "
         "along the frame's approach (z) axis by more than the noise margin are not robot: the object held in the "
         "gripper when within object_contact_m of the end-effector, candidates otherwise")
-    object_contact_m: float = Field(0.06, gt=0, le=1.0, description="guard method: see object_contact")
+    object_contact_m: float = Field(
+        0.06, gt=0, le=MAX_ROBOT_DISTANCE_M, description="guard method: see object_contact"
+    )
 
 
 class CollisionConfig(_Section):
@@ -208,7 +230,7 @@ class MethodConfig(_Section):
 
     name: Literal["guard", "proposed", "previous"] = "guard"
     previous_radius_m: float = Field(
-        0.165, gt=0, le=1.0,
+        0.165, gt=0, le=MAX_ROBOT_DISTANCE_M,
         description="previous method: ROI points this near the skeleton are robot; the paper's rule (§5: as small as "
         "possible while no robot point is an obstacle) measured on the simulated Baxter at the ready pose")
     stages: Literal["core", "pcl_primitives"] = Field(

@@ -1,5 +1,8 @@
 #include "baxter_guard/perception/config.hpp"
 
+#include "baxter_guard/perception/limits.hpp"
+
+#include <charconv>
 #include <cmath>
 #include <stdexcept>
 #include <string>
@@ -7,49 +10,78 @@
 namespace baxter_guard {
 namespace {
 
-void require(bool ok, const std::string& name, double value, const char* rule) {
-  if (!ok || std::isnan(value)) throw std::invalid_argument(name + " = " + std::to_string(value) + ": must be " + rule);
+/// The shortest text that reads back as `value` (1e-07, 2.0000000000000004, nan, inf); whole numbers in
+/// full (100000, not 1e+05).
+std::string text(double value) {
+  char buffer[64];
+  const bool whole = std::isfinite(value) && std::abs(value) < 1e15 && value == std::trunc(value);
+  const std::to_chars_result r = whole ? std::to_chars(buffer, buffer + sizeof buffer, value, std::chars_format::fixed)
+                                       : std::to_chars(buffer, buffer + sizeof buffer, value);
+  return std::string(buffer, r.ptr);
+}
+
+void require(bool ok, const std::string& name, double value, const std::string& rule) {
+  if (!ok || std::isnan(value)) throw std::invalid_argument(name + " = " + text(value) + ": must be " + rule);
+}
+
+/// `value` in the interval `lower_bracket lower, upper upper_bracket`: '(' and ')' exclude the bound,
+/// '[' and ']' include it. NaN and infinities are outside every interval of finite bounds.
+void requireIn(const char* name, double value, char lower_bracket, double lower, double upper, char upper_bracket) {
+  const bool above = lower_bracket == '(' ? value > lower : value >= lower;
+  const bool below = upper_bracket == ')' ? value < upper : value <= upper;
+  require(above && below, name, value,
+          std::string("in ") + lower_bracket + text(lower) + ", " + text(upper) + upper_bracket);
 }
 
 }  // namespace
 
 void validate(const PipelineConfig& c) {
-  require(c.roi_radius_m > 0, "roi_radius_m", c.roi_radius_m, "> 0");
-  require(c.superpixels >= 1, "superpixels", c.superpixels, ">= 1");
-  require(c.kmeans_max_iterations >= 1, "kmeans_max_iterations", c.kmeans_max_iterations, ">= 1");
-  require(c.kmeans_seed_iterations >= 1, "kmeans_seed_iterations", c.kmeans_seed_iterations, ">= 1");
-  require(c.kmeans_tolerance_m >= 0, "kmeans_tolerance_m", c.kmeans_tolerance_m, ">= 0");
-  require(c.robot_threshold_m > 0, "robot_threshold_m", c.robot_threshold_m, "> 0");
-  require(c.sphere_filter >= 0 && c.sphere_filter < 1, "sphere_filter", c.sphere_filter, "in [0, 1)");
-  require(c.sphere_min_points >= 1, "sphere_min_points", c.sphere_min_points, ">= 1");
-  require(c.sphere_initial_radius_m >= 0, "sphere_initial_radius_m", c.sphere_initial_radius_m, ">= 0");
-  require(c.sphere_radius_quantile > 0 && c.sphere_radius_quantile <= 1, "sphere_radius_quantile",
-          c.sphere_radius_quantile, "in (0, 1]");
-  require(c.object_radius_m > 0, "object_radius_m", c.object_radius_m, "> 0");
-  require(c.obstacle_radius_m > 0, "obstacle_radius_m", c.obstacle_radius_m, "> 0");
-  require(c.collision_filter >= 0 && c.collision_filter < 1, "collision_filter", c.collision_filter, "in [0, 1)");
-  require(c.previous_radius_m > 0, "previous_radius_m", c.previous_radius_m, "> 0");
-  require(c.envelope_quantile > 0 && c.envelope_quantile <= 1, "envelope_quantile", c.envelope_quantile, "in (0, 1]");
-  require(c.jump_reset_m > 0, "jump_reset_m", c.jump_reset_m, "> 0");
-  require(c.sphere_learned_updates >= 0, "sphere_learned_updates", c.sphere_learned_updates, ">= 0");
-  require(c.obstacle_min_points >= 1, "obstacle_min_points", c.obstacle_min_points, ">= 1");
-  require(c.object_contact_m > 0, "object_contact_m", c.object_contact_m, "> 0");
-  require(c.noise_sigma_a_m >= 0, "noise_sigma_a_m", c.noise_sigma_a_m, ">= 0");
-  require(c.noise_sigma_b_per_m >= 0, "noise_sigma_b_per_m", c.noise_sigma_b_per_m, ">= 0");
-  require(c.margin_sigmas >= 0, "margin_sigmas", c.margin_sigmas, ">= 0");
-  require(c.margin_min_m >= 0, "margin_min_m", c.margin_min_m, ">= 0");
+  using namespace limits;
+  const int method = static_cast<int>(c.method), stages = static_cast<int>(c.stages);
+  require(method >= 0 && method <= 2, "method", method, "0 (proposed), 1 (previous) or 2 (guard)");
+  require(stages == 0 || stages == 1, "stages", stages, "0 (core) or 1 (pcl primitives)");
+  requireIn("roi_radius_m", c.roi_radius_m, '(', 0, kMaxRadiusM, ']');
+  requireIn("superpixels", c.superpixels, '[', 1, kMaxSuperpixels, ']');
+  requireIn("kmeans_max_iterations", c.kmeans_max_iterations, '[', 1, kMaxKmeansIterations, ']');
+  requireIn("kmeans_seed_iterations", c.kmeans_seed_iterations, '[', 1, kMaxKmeansIterations, ']');
+  // Each iteration measures every ROI point against every superpixel (docs/configuration.md).
+  const double work = static_cast<double>(c.superpixels) * c.kmeans_max_iterations;
+  require(work <= kMaxKmeansWork, "superpixels x kmeans_max_iterations", work,
+          "at most " + text(kMaxKmeansWork) + " (" + std::to_string(c.superpixels) + " x " +
+              std::to_string(c.kmeans_max_iterations) + ")");
+  requireIn("kmeans_tolerance_m", c.kmeans_tolerance_m, '[', 0, kMaxKmeansToleranceM, ']');
+  requireIn("robot_threshold_m", c.robot_threshold_m, '(', 0, kMaxRobotDistanceM, ']');
+  requireIn("sphere_filter", c.sphere_filter, '[', 0, 1, ')');
+  requireIn("sphere_min_points", c.sphere_min_points, '[', 1, kMaxPoints, ']');
+  requireIn("sphere_initial_radius_m", c.sphere_initial_radius_m, '[', 0, kMaxRobotDistanceM, ']');
+  requireIn("sphere_radius_quantile", c.sphere_radius_quantile, '(', 0, 1, ']');
+  requireIn("object_radius_m", c.object_radius_m, '(', 0, kMaxRadiusM, ']');
+  requireIn("obstacle_radius_m", c.obstacle_radius_m, '(', 0, kMaxRadiusM, ']');
+  requireIn("collision_filter", c.collision_filter, '[', 0, 1, ')');
+  requireIn("previous_radius_m", c.previous_radius_m, '(', 0, kMaxRobotDistanceM, ']');
+  requireIn("envelope_quantile", c.envelope_quantile, '(', 0, 1, ']');
+  requireIn("jump_reset_m", c.jump_reset_m, '(', 0, kMaxRadiusM, ']');
+  requireIn("sphere_learned_updates", c.sphere_learned_updates, '[', 0, kMaxLearnedUpdates, ']');
+  requireIn("obstacle_min_points", c.obstacle_min_points, '[', 1, kMaxPoints, ']');
+  requireIn("object_contact_m", c.object_contact_m, '(', 0, kMaxRobotDistanceM, ']');
+  requireIn("noise_sigma_a_m", c.noise_sigma_a_m, '[', 0, kMaxNoiseSigmaAM, ']');
+  requireIn("noise_sigma_b_per_m", c.noise_sigma_b_per_m, '[', 0, kMaxNoiseSigmaBPerM, ']');
+  requireIn("margin_sigmas", c.margin_sigmas, '[', 0, kMaxMarginSigmas, ']');
+  requireIn("margin_min_m", c.margin_min_m, '[', 0, kMaxMarginMinM, ']');
 }
 
 void validate(const Intrinsics& i) {
-  require(i.width > 0, "width", i.width, "> 0");
-  require(i.height > 0, "height", i.height, "> 0");
-  require(i.fx > 0, "fx", i.fx, "> 0");
-  require(i.fy > 0, "fy", i.fy, "> 0");
-  require(std::isfinite(i.cx), "cx", i.cx, "finite");
-  require(std::isfinite(i.cy), "cy", i.cy, "finite");
-  require(i.depth_unit_m > 0, "depth_unit_m", i.depth_unit_m, "> 0");
-  require(i.min_depth_m >= 0, "min_depth_m", i.min_depth_m, ">= 0");
-  require(i.max_depth_m > i.min_depth_m, "max_depth_m", i.max_depth_m, "> min_depth_m");
+  using namespace limits;
+  requireIn("width", i.width, '(', 0, kMaxImagePx, ']');
+  requireIn("height", i.height, '(', 0, kMaxImagePx, ']');
+  requireIn("fx", i.fx, '(', 0, kMaxFocalPx, ']');
+  requireIn("fy", i.fy, '(', 0, kMaxFocalPx, ']');
+  requireIn("cx", i.cx, '[', 0, kMaxImagePx, ']');
+  requireIn("cy", i.cy, '[', 0, kMaxImagePx, ']');
+  requireIn("depth_unit_m", i.depth_unit_m, '(', 0, kMaxDepthUnitM, ']');
+  requireIn("min_depth_m", i.min_depth_m, '[', 0, kMaxDepthM, ']');
+  requireIn("max_depth_m", i.max_depth_m, '(', 0, kMaxDepthM, ']');
+  require(i.max_depth_m > i.min_depth_m, "max_depth_m", i.max_depth_m, "> min_depth_m (" + text(i.min_depth_m) + ")");
 }
 
 }  // namespace baxter_guard

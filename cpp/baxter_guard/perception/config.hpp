@@ -63,9 +63,10 @@ struct PipelineConfig {
   double margin_min_m = 0.01;
 };
 
-/// Throws std::invalid_argument naming the first out-of-range value.
+/// Throws std::invalid_argument naming the first value that is not finite or outside its bounds
+/// (limits.hpp; docs/configuration.md gives the same bounds for the Python configuration).
 void validate(const PipelineConfig& config);
-/// Throws std::invalid_argument naming the first out-of-range value.
+/// Throws std::invalid_argument naming the first value that is not finite or outside its bounds (limits.hpp).
 void validate(const Intrinsics& intrinsics);
 
 }  // namespace baxter_guard
