@@ -89,7 +89,7 @@ class Calibration:
 
         try:
             residuals = np.asarray(data["residuals_m"], dtype=np.float64)
-        except (TypeError, ValueError) as e:
+        except (TypeError, ValueError, OverflowError) as e:  # OverflowError: an integer beyond float's range
             raise CalibrationError(f"{source}: field 'residuals_m' must be a list of numbers ({e})") from None
         if residuals.ndim != 1 or not np.all(np.isfinite(residuals)) or np.any(residuals < 0):
             raise CalibrationError(
@@ -98,13 +98,20 @@ class Calibration:
             )
 
         rms = data["rms_m"]
-        if isinstance(rms, bool) or not isinstance(rms, (int, float)) or not math.isfinite(rms) or rms < 0:
+        if isinstance(rms, bool) or not isinstance(rms, (int, float)) or not _finite(rms) or rms < 0:
             raise CalibrationError(f"{source}: field 'rms_m' must be a finite non-negative number, got {rms!r}")
 
         method = data.get("method", "unknown")
         if not isinstance(method, str):
             raise CalibrationError(f"{source}: field 'method' must be a string, got {method!r}")
         return cls(T_camera_base=T, residuals_m=residuals, rms_m=float(rms), method=method)
+
+
+def _finite(value: int | float) -> bool:
+    try:
+        return math.isfinite(value)
+    except OverflowError:  # an integer beyond the range of a float (JSON integers have no limit)
+        return False
 
 
 def load_calibration(path: str | os.PathLike[str]) -> Calibration:
@@ -114,6 +121,8 @@ def load_calibration(path: str | os.PathLike[str]) -> Calibration:
         data = json.loads(text)
     except json.JSONDecodeError as e:
         raise CalibrationError(f"{path}: not valid JSON ({e})") from None
+    except RecursionError:
+        raise CalibrationError(f"{path}: not valid JSON (nested too deeply)") from None
     return Calibration.from_json(data, source=str(path))
 
 
@@ -292,7 +301,7 @@ def _validated_transform(value: Any, what: str) -> np.ndarray:
     """`value` as a 4x4 rigid homogeneous matrix, or a CalibrationError starting with `what`."""
     try:
         T = np.asarray(value, dtype=np.float64)
-    except (TypeError, ValueError):
+    except (TypeError, ValueError, OverflowError):  # OverflowError: an integer beyond float's range
         raise CalibrationError(f"{what} must be a 4x4 matrix of numbers, got {value!r}") from None
     if T.shape != (4, 4):
         raise CalibrationError(f"{what} must be a 4x4 matrix, got shape {T.shape}")

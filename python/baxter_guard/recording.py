@@ -48,9 +48,16 @@ class RecordingError(ValueError):
 
 
 def _number(value: Any, what: str) -> float:
-    if isinstance(value, bool) or not isinstance(value, numbers.Real) or not math.isfinite(value):
+    if isinstance(value, bool) or not isinstance(value, numbers.Real) or not _finite(value):
         raise ValueError(f"{what} must be a finite number, got {value!r}")
     return float(value)
+
+
+def _finite(value: numbers.Real) -> bool:
+    try:
+        return math.isfinite(value)
+    except OverflowError:  # an integer beyond the range of a float (JSON integers have no limit)
+        return False
 
 
 def _positive_int(value: Any, what: str) -> int:
@@ -380,6 +387,8 @@ def _jsonl(path: Path) -> Iterator[tuple[int, dict]]:
                 data = json.loads(raw.decode("utf-8"))
             except ValueError as e:  # JSONDecodeError, UnicodeDecodeError
                 raise RecordingError(f"{path} line {number}: not valid JSON ({e})") from None
+            except RecursionError:
+                raise RecordingError(f"{path} line {number}: not valid JSON (nested too deeply)") from None
             if not isinstance(data, dict):
                 raise RecordingError(f"{path} line {number}: expected a JSON object, got {type(data).__name__}")
             yield number, data
@@ -415,6 +424,8 @@ class Recording:
             raise RecordingError(f"{meta_path}: missing; {directory} is not a recording") from None
         except ValueError as e:  # JSONDecodeError, UnicodeDecodeError
             raise RecordingError(f"{meta_path}: not valid JSON ({e})") from None
+        except RecursionError:
+            raise RecordingError(f"{meta_path}: not valid JSON (nested too deeply)") from None
         meta = RecordingMeta.from_json(data, str(meta_path))
         entries = cls._read_frames(directory, meta)
         if (directory / TRUTH_FILE).is_file():
