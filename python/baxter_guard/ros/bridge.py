@@ -150,6 +150,7 @@ class RosBridge:
         self._history = JointHistory(self.joint_names, ignored_joints, initial_joints, max_age_s=history_s)
         self._joints_received: float | None = None  # time.monotonic() of the newest accepted joint state
         self._frame: DepthFrame | None = None
+        self._last_depth_t: float | None = None  # stamp of the newest image handed on
         self._lock = threading.Condition()
 
         self._markers = rospy.Publisher(f"{prefix}/markers", MarkerArray, queue_size=1)
@@ -187,6 +188,11 @@ class RosBridge:
             t = msg.header.stamp.to_sec()
             depth = depth_from_image(msg, self.camera.width, self.camera.height)
             with self._lock:
+                if self._last_depth_t is not None and t < self._last_depth_t:
+                    raise DepthImageError(
+                        f"depth stamp {t:.6f} is older than the previous image's {self._last_depth_t:.6f} "
+                        "(out of order: its result would replace a newer one)"
+                    )
                 match = self._history.nearest(t, self.match_tolerance_s)
                 if match is None:
                     newest = self._history.newest()
@@ -196,6 +202,7 @@ class RosBridge:
                 if self._frame is not None:
                     self.frames_dropped += 1
                 self._frame = DepthFrame(t=t, depth=depth, joints=match[1], joints_t=match[0])
+                self._last_depth_t = t
                 self._lock.notify_all()
         except DepthImageError as e:
             self.rejected("depth image", e)
