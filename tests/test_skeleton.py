@@ -9,7 +9,6 @@ from baxter_guard.camera import default_T_camera_base
 from baxter_guard.kinematics import SkeletonModel
 from baxter_guard.poses import baxter_ready
 from baxter_guard.skeleton import SkeletonError, load_skeleton_spec
-
 from conftest import URDF_DIR
 
 
@@ -90,6 +89,7 @@ def test_refuses_bad_spacing(test_robot):
         (lambda t: t.replace("    points: [base, torso]", "    points: [base]"), "chains.0.points"),
         (lambda t: t.replace("    movable_from: 0\n", ""), "no chain of the right arm has movable links"),
         (lambda t: t.replace("left: left_tool", "left: [oops"), "not valid YAML"),
+        (lambda t: t + "end_effector_approach: {left: [0, 0, 0], right: [0, 0, 1]}\n", "finite non-zero vector"),
     ],
 )
 def test_skeleton_definition_errors_name_the_entry(test_robot, tmp_path, edit, message):
@@ -101,6 +101,11 @@ def test_skeleton_definition_errors_name_the_entry(test_robot, tmp_path, edit, m
         assert "bad_skeleton.yaml" in str(error.value)
 
 
+def test_undeclared_approach_axes_are_zero(test_robot):
+    s = test_robot.skeleton.core.compute(test_robot.kinematics.core, np.zeros(len(test_robot.joint_names)), np.eye(4))
+    assert not s.end_effector_axes_camera.any()
+
+
 def test_end_effector_axes_are_the_gripper_frames_z_in_the_camera_frame(baxter):
     q = baxter_ready(baxter.joint_names)
     q[baxter.joint_names.index("right_w1")] += 0.4
@@ -108,5 +113,6 @@ def test_end_effector_axes_are_the_gripper_frames_z_in_the_camera_frame(baxter):
     s = baxter.skeleton.core.compute(baxter.kinematics.core, q, T_camera_base)
     for row, frame in enumerate(("left_gripper", "right_gripper")):
         T_base_gripper = baxter.kinematics.frame_pose(frame, q)
-        np.testing.assert_allclose(s.end_effector_axes_camera[row], T_camera_base[:3, :3] @ T_base_gripper[:3, 2],
-                                   atol=1e-12)
+        np.testing.assert_allclose(
+            s.end_effector_axes_camera[row], T_camera_base[:3, :3] @ T_base_gripper[:3, 2], atol=1e-12
+        )

@@ -84,3 +84,8 @@ chains:
 end_effectors:
   left: left_gripper
   right: right_gripper
+# The grippers approach along their frames' z: beyond the gripper frame along it lies only what the
+# gripper holds (no robot surface of the example-robot-data meshes does).
+end_effector_approach:
+  left: [0, 0, 1]
+  right: [0, 0, 1]

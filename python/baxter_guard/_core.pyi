@@ -119,8 +119,10 @@ class SkeletonChain:
     def points(self) -> list[SkeletonPoint]:
         ...
 class SkeletonDefinition:
-    def __init__(self, chains: collections.abc.Sequence[SkeletonChain], left_end_effector: SkeletonPoint, right_end_effector: SkeletonPoint) -> None:
-        ...
+    def __init__(self, chains: collections.abc.Sequence[SkeletonChain], left_end_effector: SkeletonPoint, right_end_effector: SkeletonPoint, left_approach: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[3, 1]"] = (0, 0, 0), right_approach: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[3, 1]"] = (0, 0, 0)) -> None:
+        """
+        `*_approach`: the tool's approach axis in the end-effector frame; zero: not declared
+        """
     @property
     def chains(self) -> list[SkeletonChain]:
         ...
@@ -131,7 +133,7 @@ class Skeleton:
     @property
     def end_effector_axes_camera(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[2, 3]"]:
         """
-        (2, 3): the z (approach) axis of each end-effector frame, left then right, camera frame
+        (2, 3): each end-effector's declared approach axis, left then right, camera frame (zero: none)
         """
     @property
     def end_effectors_camera(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[2, 3]"]:

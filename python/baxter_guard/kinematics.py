@@ -118,12 +118,21 @@ class SkeletonModel:
         self.kinematics = kinematics
         self.spec = spec
         chains = [
-            _core.SkeletonChain(chain.name, getattr(Arm, chain.arm.upper()), [_core_point(p) for p in chain.points],
-                                -1 if chain.movable_from is None else chain.movable_from)
+            _core.SkeletonChain(
+                chain.name,
+                getattr(Arm, chain.arm.upper()),
+                [_core_point(p) for p in chain.points],
+                -1 if chain.movable_from is None else chain.movable_from,
+            )
             for chain in spec.chains
         ]
+        approach = spec.end_effector_approach
         definition = _core.SkeletonDefinition(
-            chains, _core_point(spec.end_effectors.left), _core_point(spec.end_effectors.right)
+            chains,
+            _core_point(spec.end_effectors.left),
+            _core_point(spec.end_effectors.right),
+            np.zeros(3) if approach is None else np.asarray(approach.left, dtype=np.float64),
+            np.zeros(3) if approach is None else np.asarray(approach.right, dtype=np.float64),
         )
         self._model = _core.SkeletonModel(kinematics.core, definition, float(spacing_m))
 

@@ -3,6 +3,7 @@ which segments are an arm's movable links (eq. 12), and each arm's end-effector 
 
 from __future__ import annotations
 
+import math
 from pathlib import Path
 from typing import Literal
 
@@ -49,7 +50,9 @@ class ChainSpec(_Strict):
             if self.arm == "body":
                 raise ValueError(f"chain '{self.name}': a body chain has no movable links")
             if self.movable_from >= len(self.points) - 1:
-                raise ValueError(f"chain '{self.name}': movable_from {self.movable_from} but only {len(self.points) - 1} segments")
+                raise ValueError(
+                    f"chain '{self.name}': movable_from {self.movable_from} but only {len(self.points) - 1} segments"
+                )
         return self
 
 
@@ -63,10 +66,27 @@ class EndEffectorsSpec(_Strict):
         return _as_point(value)
 
 
+class ApproachSpec(_Strict):
+    """The tool's approach axis in each end-effector frame: beyond the end-effector along it lies
+    only what the gripper holds (the guard method's held-object rule)."""
+
+    left: tuple[float, float, float]
+    right: tuple[float, float, float]
+
+    @field_validator("left", "right")
+    @classmethod
+    def _unit(cls, value: tuple[float, float, float]) -> tuple[float, float, float]:
+        norm = math.sqrt(sum(v * v for v in value))
+        if not math.isfinite(norm) or norm < 1e-9:
+            raise ValueError(f"an approach axis must be a finite non-zero vector, got {list(value)}")
+        return tuple(v / norm for v in value)
+
+
 class SkeletonSpec(_Strict):
     robot: str
     chains: list[ChainSpec] = Field(min_length=1)
     end_effectors: EndEffectorsSpec
+    end_effector_approach: ApproachSpec | None = None
 
     @model_validator(mode="after")
     def _arms(self) -> SkeletonSpec:
@@ -91,4 +111,6 @@ def load_skeleton_spec(path: str | Path) -> SkeletonSpec:
     try:
         return SkeletonSpec.model_validate(data)
     except ValidationError as e:
-        raise SkeletonError(f"skeleton file '{path}': " + "; ".join(describe_validation_error(err) for err in e.errors())) from None
+        raise SkeletonError(
+            f"skeleton file '{path}': " + "; ".join(describe_validation_error(err) for err in e.errors())
+        ) from None

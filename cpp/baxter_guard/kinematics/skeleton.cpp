@@ -40,6 +40,12 @@ SkeletonModel::SkeletonModel(const RobotModel& robot, SkeletonDefinition definit
   if (segments_.empty()) throw std::invalid_argument("skeleton has no chains");
   end_effectors_[0] = resolve(definition_.end_effectors[0], "left end-effector");
   end_effectors_[1] = resolve(definition_.end_effectors[1], "right end-effector");
+  for (int arm = 0; arm < 2; ++arm) {
+    const Eigen::Vector3d& a = definition_.end_effector_approach[static_cast<std::size_t>(arm)];
+    if (!a.allFinite())
+      throw std::invalid_argument(std::string(arm == 0 ? "left" : "right") + " end-effector approach axis is not finite");
+    approach_[static_cast<std::size_t>(arm)] = a.norm() > 0 ? Eigen::Vector3d(a.normalized()) : Eigen::Vector3d::Zero();
+  }
 }
 
 Eigen::Vector3d SkeletonModel::place(const ResolvedPoint& p, const std::vector<Eigen::Isometry3d>& T_base_frame,
@@ -96,7 +102,7 @@ void SkeletonModel::compute(const std::vector<Eigen::Isometry3d>& T_base_frame, 
   for (int arm = 0; arm < 2; ++arm) {
     out.end_effectors_camera.col(arm) = place(end_effectors_[arm], T_base_frame, T_camera_base);
     const Eigen::Isometry3d& T_base_ee = T_base_frame[static_cast<std::size_t>(end_effectors_[arm].frame)];
-    out.end_effector_axes_camera.col(arm) = T_camera_base.linear() * T_base_ee.linear() * Eigen::Vector3d::UnitZ();
+    out.end_effector_axes_camera.col(arm) = T_camera_base.linear() * T_base_ee.linear() * approach_[arm];
   }
 }
 

@@ -36,6 +36,9 @@ struct SkeletonChain {
 struct SkeletonDefinition {
   std::vector<SkeletonChain> chains;
   std::array<SkeletonPoint, 2> end_effectors;  // [0] left, [1] right (eq. 11)
+  /// The tool's approach axis in each end-effector frame (beyond the end-effector along it lies
+  /// only what the gripper holds); zero where the definition does not declare one.
+  std::array<Eigen::Vector3d, 2> end_effector_approach = {Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero()};
 };
 
 /// The skeleton at one configuration, in the camera frame. Buffers are reused across compute() calls.
@@ -50,7 +53,7 @@ struct Skeleton {
   Eigen::Matrix3Xd points_camera;                        // interpolation points x_k (eq. 5)
   std::vector<std::int32_t> point_segment;               // segment of each x_k
   Eigen::Matrix<double, 3, 2> end_effectors_camera;      // columns: left, right
-  Eigen::Matrix<double, 3, 2> end_effector_axes_camera;  // the end-effector frames' z (approach) axes, unit
+  Eigen::Matrix<double, 3, 2> end_effector_axes_camera;  // declared approach axes, unit (zero: none declared)
 };
 
 /// Resolves a SkeletonDefinition against a RobotModel once, then computes skeletons per frame.
@@ -92,6 +95,7 @@ class SkeletonModel {
   std::vector<ResolvedSegment> segments_;
   std::vector<std::string> segment_names_;
   std::array<ResolvedPoint, 2> end_effectors_;
+  std::array<Eigen::Vector3d, 2> approach_;  // unit, or zero
 };
 
 }  // namespace baxter_guard

@@ -71,7 +71,7 @@ void holdBeyondTool(const RoiPoints& points, const std::vector<std::int32_t>& cl
     if (!out.robot[i] && superpixel_labels[cluster[i]] != kRobot) continue;
     const std::int32_t segment = skeleton.point_segment[static_cast<std::size_t>(points.nearest_point[i])];
     const int arm = segment == links.end_segment[0] ? 0 : segment == links.end_segment[1] ? 1 : -1;
-    if (arm < 0) continue;
+    if (arm < 0 || axis.col(arm).isZero()) continue;  // no approach axis declared for that arm
     const Eigen::Vector3f d(points.x[i] - ee(0, arm), points.y[i] - ee(1, arm), points.z[i] - ee(2, arm));
     if (d.dot(axis.col(arm)) <= noise.margin(points.z[i])) continue;
     beyond[i] = static_cast<std::int8_t>(arm + 1);

@@ -57,8 +57,9 @@ void refineRobot(const RoiPoints& points, const std::vector<std::int32_t>& clust
                  bool refine, bool union_of_spheres, PointLabels& out);
 
 /// The object held in the gripper, which a robot superpixel absorbs (it touches the gripper) and
-/// which is within d_TH of the skeleton: nothing of the robot lies beyond its end-effector frame
-/// along that frame's approach (z) axis, so a robot point whose nearest x_k is on an arm's last
+/// which is within d_TH of the skeleton: nothing of the robot lies beyond its end-effector along
+/// the tool's approach axis (declared per end-effector in the skeleton definition; arms without
+/// one are left alone), so a robot point whose nearest x_k is on an arm's last
 /// segment and which lies beyond that arm's end-effector by more than the noise margin,
 /// (p - e_a) . z_a > m(z_p), is not robot (nor does it update the model). The points beyond the tool
 /// of one superpixel are the object to operate (kObject) when the nearest of them is within
