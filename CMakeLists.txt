@@ -15,6 +15,16 @@ if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
 endif()
 
 option(BAXTER_GUARD_BUILD_TESTS "Build the gtest suite (run by ctest)" OFF)
+# Sanitized builds of the core and its gtests (make sanitize): address,undefined or thread. Every target
+# is compiled and linked with -fsanitize=<list>; the Python module is not (the interpreter is not sanitized).
+set(BAXTER_GUARD_SANITIZE "" CACHE STRING "Sanitizers for -fsanitize= (address,undefined or thread); empty: none")
+if(BAXTER_GUARD_SANITIZE)
+  if(SKBUILD)
+    message(FATAL_ERROR "BAXTER_GUARD_SANITIZE builds the core and its gtests, not the Python module")
+  endif()
+  add_compile_options(-fsanitize=${BAXTER_GUARD_SANITIZE} -fno-omit-frame-pointer -fno-sanitize-recover=all)
+  add_link_options(-fsanitize=${BAXTER_GUARD_SANITIZE})
+endif()
 
 include(cmake/Dependencies.cmake)
 

@@ -53,6 +53,26 @@ test-cpp: setup
 test-python: setup
 	$(VENV)/bin/python -m pytest
 
+# The C++ core and its gtests under AddressSanitizer + UndefinedBehaviorSanitizer (build/sanitize, every
+# ctest test), then the threaded source and buffer tests under ThreadSanitizer (build/tsan, the tests
+# labelled `threaded`); not the Python module. Any report fails the run. cpp/tests/sanitizers/*.supp
+# suppress reports inside third-party libraries (OpenNI2). The options are exported to the build too: it
+# runs each gtest binary to list its tests.
+.PHONY: sanitize
+SANITIZE_CMAKE = $(VENV)/bin/cmake -S . -G Ninja -DCMAKE_MAKE_PROGRAM=$(CURDIR)/$(VENV)/bin/ninja \
+  -DCMAKE_BUILD_TYPE=Debug -DCMAKE_CXX_FLAGS_DEBUG="-O1 -g" -DBAXTER_GUARD_BUILD_TESTS=ON
+sanitize: export ASAN_OPTIONS = detect_leaks=1:detect_stack_use_after_return=1:check_initialization_order=1:strict_string_checks=1
+sanitize: export UBSAN_OPTIONS = print_stacktrace=1:halt_on_error=1
+sanitize: export LSAN_OPTIONS = suppressions=$(CURDIR)/cpp/tests/sanitizers/lsan.supp
+sanitize: export TSAN_OPTIONS = suppressions=$(CURDIR)/cpp/tests/sanitizers/tsan.supp:halt_on_error=1:second_deadlock_stack=1
+sanitize: $(STAMPS)/python-deps $(STAMPS)/system
+	$(SANITIZE_CMAKE) -B build/sanitize -DBAXTER_GUARD_SANITIZE=address,undefined
+	$(VENV)/bin/ninja -C build/sanitize
+	$(VENV)/bin/ctest --test-dir build/sanitize --output-on-failure
+	$(SANITIZE_CMAKE) -B build/tsan -DBAXTER_GUARD_SANITIZE=thread
+	$(VENV)/bin/ninja -C build/tsan threaded_tests
+	$(VENV)/bin/ctest --test-dir build/tsan -L threaded --output-on-failure
+
 bench: setup
 	$(VENV)/bin/baxter-guard bench
 

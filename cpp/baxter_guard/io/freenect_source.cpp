@@ -8,6 +8,7 @@
 #include <atomic>
 #include <chrono>
 #include <cstdlib>
+#include <cstring>
 #include <mutex>
 #include <thread>
 
@@ -124,19 +125,19 @@ class FreenectStream : public DeviceStream {
   }
 
   static void onDepth(freenect_device* device, void* data, std::uint32_t /*device_timestamp*/) {
-    static_cast<FreenectStream*>(freenect_get_user(device))->push(static_cast<const std::uint16_t*>(data));
+    static_cast<FreenectStream*>(freenect_get_user(device))->push(data);
   }
 
-  void push(const std::uint16_t* data) {
+  /// `data`: the frame's 640x480 uint16 values, not necessarily 2-byte aligned (fakenect hands out a pointer
+  /// just past a dump file's PGM header, at any offset), so it is copied as bytes, never read as uint16_t.
+  void push(const void* data) {
     const double t_s = std::chrono::duration<double>(std::chrono::system_clock::now().time_since_epoch()).count();
     constexpr std::size_t pixels = static_cast<std::size_t>(kWidth) * kHeight;
     sink_.pushWith(kWidth, kHeight, t_s, [&](std::uint16_t* depth_mm) {
-      if (depth_ == FreenectDepth::Millimetres) {
-        std::copy(data, data + pixels, depth_mm);
-        return;
-      }
+      std::memcpy(depth_mm, data, pixels * sizeof(std::uint16_t));
+      if (depth_ == FreenectDepth::Millimetres) return;
       const auto& table = KinectRawModel::depthMmTable();
-      std::transform(data, data + pixels, depth_mm, [&table](std::uint16_t raw) { return table[raw & 0x7FF]; });
+      std::transform(depth_mm, depth_mm + pixels, depth_mm, [&table](std::uint16_t raw) { return table[raw & 0x7FF]; });
     });
   }
 
