@@ -8,7 +8,7 @@ STAMPS := $(VENV)/stamps
 BUILD  := build/dev
 CPP_SOURCES := $(shell find cpp cmake -type f) CMakeLists.txt
 
-.PHONY: all setup demo test test-cpp test-python bench clean
+.PHONY: all setup demo test lint format stubs test-cpp test-python bench clean
 
 all: demo
 
@@ -45,7 +45,24 @@ setup: $(STAMPS)/extension $(STAMPS)/ros-path
 demo: setup
 	$(VENV)/bin/baxter-guard demo
 
-test: test-cpp test-python
+test: lint test-cpp test-python
+
+# Python by ruff (pyproject.toml [tool.ruff]), C++ by clang-format (.clang-format).
+CPP_FORMATTED = $(shell find cpp -name '*.cpp' -o -name '*.hpp')
+lint: setup
+	$(VENV)/bin/ruff check python tests tools
+	$(VENV)/bin/ruff format --check python tests tools
+	clang-format --dry-run --Werror $(CPP_FORMATTED)
+
+format: setup
+	$(VENV)/bin/ruff check --fix python tests tools
+	$(VENV)/bin/ruff format python tests tools
+	clang-format -i $(CPP_FORMATTED)
+
+# The type stubs of the compiled module, after a binding changed (tests/test_stubs.py checks them).
+stubs: setup
+	$(VENV)/bin/python -m pybind11_stubgen baxter_guard._core -o build/stubs --numpy-array-use-type-var
+	cp build/stubs/baxter_guard/_core.pyi python/baxter_guard/_core.pyi
 
 test-cpp: setup
 	$(VENV)/bin/ctest --test-dir $(BUILD) --output-on-failure

@@ -29,8 +29,13 @@ def joints(robot) -> np.ndarray:
     return q
 
 
-def scene(robot, gap_m: float = 0.10, with_object: bool = True, with_obstacle: bool = True,
-          object_centre_y_m: float = HELD_OBJECT_Y_M):
+def scene(
+    robot,
+    gap_m: float = 0.10,
+    with_object: bool = True,
+    with_obstacle: bool = True,
+    object_centre_y_m: float = HELD_OBJECT_Y_M,
+):
     """(AnalyticScene, skeleton) at `joints(robot)`: the obstacle's surface is `gap_m` above the
     surface of the left upper arm (link2 -> link3, base (0, 0.2..0.5, 0.8)); the object is a 6 cm
     cube at the left tool (which ends at base (0, 0.7, 0.8)), centred at base y = `object_centre_y_m`:
@@ -40,7 +45,9 @@ def scene(robot, gap_m: float = 0.10, with_object: bool = True, with_obstacle: b
     if with_obstacle:
         centre = [0.0, 0.35, 0.8 + CAPSULE_RADIUS + gap_m + OBSTACLE_RADIUS]
         obstacles.append(Sphere(to_camera(centre), OBSTACLE_RADIUS))
-    objects = [Box(to_camera([0.0, object_centre_y_m, 0.8]), T_CAMERA_BASE[:3, :3], np.full(3, 0.03))] if with_object else []
+    objects = (
+        [Box(to_camera([0.0, object_centre_y_m, 0.8]), T_CAMERA_BASE[:3, :3], np.full(3, 0.03))] if with_object else []
+    )
     wall = Plane(to_camera([-1.0, 0, 0]), T_CAMERA_BASE[:3, :3] @ np.array([1.0, 0, 0]))
     return AnalyticScene(robot_capsules(skeleton, CAPSULE_RADIUS), obstacles, objects, wall), skeleton
 

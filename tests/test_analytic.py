@@ -70,13 +70,15 @@ def test_out_of_range_and_behind_camera_give_no_reading():
     assert (far.kind == an.KIND_BACKGROUND).all() and np.isfinite(far.z_m).all()
     assert len(an.visible_points(far, KINECT, an.KIND_BACKGROUND)) == 0
     assert len(an.visible_points(far, KINECT, an.KIND_BACKGROUND, valid_only=False)) == 640 * 480
-    behind = an.render(an.AnalyticScene(obstacles=[an.Sphere([0, 0, -2.0], 0.5)],
-                                        background=an.Plane([0, 0, -1.0], [0, 0, 1])), KINECT)
+    behind = an.render(
+        an.AnalyticScene(obstacles=[an.Sphere([0, 0, -2.0], 0.5)], background=an.Plane([0, 0, -1.0], [0, 0, 1])), KINECT
+    )
     assert (behind.depth == 0).all() and (behind.kind == an.KIND_NONE).all()
     assert np.isnan(behind.z_m).all() and (behind.primitive == -1).all()
     # A sphere nearer than min_depth_m occludes the wall but reads 0.
-    near = an.render(an.AnalyticScene(obstacles=[an.Sphere([0, 0, 0.3], 0.05)],
-                                      background=an.Plane([0, 0, 2.0], [0, 0, 1])), KINECT)
+    near = an.render(
+        an.AnalyticScene(obstacles=[an.Sphere([0, 0, 0.3], 0.05)], background=an.Plane([0, 0, 2.0], [0, 0, 1])), KINECT
+    )
     assert near.kind[240, 320] == an.KIND_OBSTACLE and near.depth[240, 320] == 0
     assert near.depth[0, 0] == 2000
 
@@ -219,8 +221,10 @@ def test_box_front_face():
     # The front face z = 1.85 spans |x| ≤ 0.2, |y| ≤ 0.1: all those pixels read 1850.
     front = np.zeros((480, 640), bool)
     u_half, v_half = 525 * 0.2 / 1.85, 525 * 0.1 / 1.85
-    front[int(np.ceil(240 - v_half)) : int(np.floor(240 + v_half)) + 1,
-          int(np.ceil(320 - u_half)) : int(np.floor(320 + u_half)) + 1] = True
+    front[
+        int(np.ceil(240 - v_half)) : int(np.floor(240 + v_half)) + 1,
+        int(np.ceil(320 - u_half)) : int(np.floor(320 + u_half)) + 1,
+    ] = True
     np.testing.assert_allclose(out.z_m[front], 1.85, atol=1e-12)
     # Outside the front face, the box's sides (z up to 2.15) are seen: never nearer than 1.85.
     assert np.nanmin(out.z_m) == pytest.approx(1.85, abs=1e-12)
@@ -247,8 +251,10 @@ def test_rotated_box():
 
 def test_true_arm_distance_sphere_vs_capsule_closed_form():
     cap = capsule_x()
-    scene = an.AnalyticScene(robot=[cap, an.Capsule([0, 0, 0], [0, 0.01, 1.0], 0.05, arm=an.ARM_RIGHT)],
-                             obstacles=[an.Sphere([0.0, 0.25, 2.0], 0.05), an.Sphere([0.5, 0.0, 2.0], 0.06)])
+    scene = an.AnalyticScene(
+        robot=[cap, an.Capsule([0, 0, 0], [0, 0.01, 1.0], 0.05, arm=an.ARM_RIGHT)],
+        obstacles=[an.Sphere([0.0, 0.25, 2.0], 0.05), an.Sphere([0.5, 0.0, 2.0], 0.06)],
+    )
     d, p_obs, p_rob = an.true_arm_distance(scene, an.ARM_LEFT)
     # Sphere 1, beyond the cap: 0.2 − 0.1 − 0.06 = 0.04 < sphere 0's 0.25 − 0.1 − 0.05 = 0.1.
     assert d == pytest.approx(0.04, abs=1e-12)
@@ -270,7 +276,9 @@ def test_true_arm_distance_sphere_vs_capsule_closed_form():
         assert d_s <= brute + 1e-12 and brute - d_s < 1e-4
     # The other arm only sees its own capsule; no obstacles at all gives inf.
     d_right, _, p_rob = an.true_arm_distance(scene, an.ARM_RIGHT)
-    assert point_segment_distance(p_rob, *[np.array(x, float) for x in ([0, 0, 0], [0, 0.01, 1.0])])[0] == pytest.approx(0.05)
+    assert point_segment_distance(p_rob, *[np.array(x, float) for x in ([0, 0, 0], [0, 0.01, 1.0])])[
+        0
+    ] == pytest.approx(0.05)
     assert d_right > 0.5
     d_none, p_obs, _ = an.true_arm_distance(an.AnalyticScene(robot=[cap]), an.ARM_LEFT)
     assert d_none == np.inf and np.isnan(p_obs).all()
@@ -340,7 +348,10 @@ def test_robot_pixels_lie_on_their_capsules(skeleton, radius):
     assert robot.sum() > 5000
     assert (out.kind == an.KIND_OBSTACLE).sum() > 500
     v, u = np.nonzero(robot)
-    pts = np.column_stack([(u - KINECT.cx) / KINECT.fx, (v - KINECT.cy) / KINECT.fy, np.ones(len(u))]) * out.z_m[v, u][:, None]
+    pts = (
+        np.column_stack([(u - KINECT.cx) / KINECT.fx, (v - KINECT.cy) / KINECT.fy, np.ones(len(u))])
+        * out.z_m[v, u][:, None]
+    )
     seen = set()
     for i, cap in enumerate(caps):
         mine = out.primitive[v, u] == i
@@ -369,9 +380,12 @@ def test_windowed_rendering_matches_full_image_rays(skeleton, monkeypatch):
     """The per-primitive pixel windows are conservative: rendering with every primitive on the
     whole image gives the same result."""
     caps = an.robot_capsules(skeleton, 0.06)
-    scene = an.AnalyticScene(robot=caps, obstacles=[an.Sphere(skeleton.end_effectors_camera[1] + [0, 0.05, -0.1], 0.07)],
-                             objects=[an.Box(skeleton.end_effectors_camera[0] + [0, 0, -0.05], rot_y(0.4), [0.05, 0.04, 0.03])],
-                             background=an.Plane([0, 0, 3.2], [0.1, -0.2, 1]))
+    scene = an.AnalyticScene(
+        robot=caps,
+        obstacles=[an.Sphere(skeleton.end_effectors_camera[1] + [0, 0.05, -0.1], 0.07)],
+        objects=[an.Box(skeleton.end_effectors_camera[0] + [0, 0, -0.05], rot_y(0.4), [0.05, 0.04, 0.03])],
+        background=an.Plane([0, 0, 3.2], [0.1, -0.2, 1]),
+    )
     windowed = an.render(scene, KINECT)
     no_windows(monkeypatch)
     full = an.render(scene, KINECT)
@@ -396,10 +410,15 @@ def test_primitive_validation():
 def test_windowed_rendering_matches_full_image_random_scenes(seed, monkeypatch):
     """Random primitives, some reaching behind the camera or off the image edges."""
     rng = np.random.default_rng(seed)
-    caps = [an.Capsule(a, a + rng.normal(size=3) * 0.4, rng.uniform(0.02, 0.15), arm=1)
-            for a in rng.uniform([-1.5, -1.0, -0.5], [1.5, 1.0, 3.0], (12, 3))]
+    caps = [
+        an.Capsule(a, a + rng.normal(size=3) * 0.4, rng.uniform(0.02, 0.15), arm=1)
+        for a in rng.uniform([-1.5, -1.0, -0.5], [1.5, 1.0, 3.0], (12, 3))
+    ]
     spheres = [an.Sphere(c, rng.uniform(0.02, 0.3)) for c in rng.uniform([-1.5, -1.0, -0.3], [1.5, 1.0, 3.0], (5, 3))]
-    boxes = [an.Box(c, rot_y(rng.uniform(0, 3)), rng.uniform(0.02, 0.2, 3)) for c in rng.uniform([-1, -1, 0.2], [1, 1, 3], (3, 3))]
+    boxes = [
+        an.Box(c, rot_y(rng.uniform(0, 3)), rng.uniform(0.02, 0.2, 3))
+        for c in rng.uniform([-1, -1, 0.2], [1, 1, 3], (3, 3))
+    ]
     scene = an.AnalyticScene(robot=caps, obstacles=spheres, objects=boxes)
     camera = CameraConfig(width=160, height=120, fx=131.25, fy=131.25, cx=79.5, cy=59.5)
     windowed = an.render(scene, camera)

@@ -18,7 +18,6 @@ from baxter_guard.config import ConfigError, GuardConfig, config_from_dict, dump
 from baxter_guard.guard import Guard
 from baxter_guard.recording import Recording, RecordingError
 from baxter_guard.skeleton import SkeletonError, load_skeleton_spec
-
 from scenes import T_CAMERA_BASE
 from test_cli import SCRIPT, run
 from test_recording import write_small
@@ -40,10 +39,13 @@ def one_line_error(result: subprocess.CompletedProcess, *names: str) -> None:
 # Files that are not UTF-8 text
 
 
-@pytest.mark.parametrize("name, data, message", [
-    ("guard.toml", UTF16, "is UTF-16 text"),
-    ("guard.yaml", BINARY, r"is not UTF-8 text: byte 0x80 on line 2 \(offset 128\)"),
-])
+@pytest.mark.parametrize(
+    "name, data, message",
+    [
+        ("guard.toml", UTF16, "is UTF-16 text"),
+        ("guard.yaml", BINARY, r"is not UTF-8 text: byte 0x80 on line 2 \(offset 128\)"),
+    ],
+)
 def test_an_undecodable_config_file_is_named(tmp_path, name, data, message):
     (tmp_path / name).write_bytes(data)
     with pytest.raises(ConfigError, match=rf"config file '.*{name}' {message}"):
@@ -55,8 +57,9 @@ def test_the_command_line_names_an_undecodable_config_file(tmp_path):
     one_line_error(run("config", "--config", str(tmp_path / "guard.toml")), "guard.toml", "UTF-16", "save it as UTF-8")
 
 
-@pytest.mark.parametrize("name, text", [("guard.toml", "[roi]\nradius_m = 0.3\n"),
-                                        ("guard.yaml", "roi:\n  radius_m: 0.3\n")])
+@pytest.mark.parametrize(
+    "name, text", [("guard.toml", "[roi]\nradius_m = 0.3\n"), ("guard.yaml", "roi:\n  radius_m: 0.3\n")]
+)
 def test_a_config_file_with_a_byte_order_mark_loads(tmp_path, name, text):
     (tmp_path / name).write_bytes(codecs.BOM_UTF8 + text.encode())
     assert load_config(tmp_path / name).roi.radius_m == 0.3
@@ -69,10 +72,13 @@ def test_the_command_line_accepts_a_config_file_with_a_byte_order_mark(tmp_path)
     assert tomllib.loads(result.stdout)["roi"]["radius_m"] == 0.3
 
 
-@pytest.mark.parametrize("data, message", [
-    (HEADER_LINE.encode("utf-16"), "is UTF-16 text"),
-    (HEADER_LINE.encode() + BINARY, "is not UTF-8 text: byte 0x80 on line 3"),
-])
+@pytest.mark.parametrize(
+    "data, message",
+    [
+        (HEADER_LINE.encode("utf-16"), "is UTF-16 text"),
+        (HEADER_LINE.encode() + BINARY, "is not UTF-8 text: byte 0x80 on line 3"),
+    ],
+)
 def test_an_undecodable_pairs_csv_is_named(tmp_path, data, message):
     (tmp_path / "pairs.csv").write_bytes(data)
     with pytest.raises(CalibrationError, match=f"pairs.csv {message}"):
@@ -117,27 +123,41 @@ def test_a_recording_camera_out_of_range_is_named_with_meta_json(tmp_path):
 # Configuration values that would make the guard blind or take minutes a frame
 
 
-@pytest.mark.parametrize("toml, key", [
-    ("[camera]\nmax_depth_m = inf", r"camera\.max_depth_m: Input should be a finite number \(got inf\)"),
-    ("[camera]\ncx = nan", r"camera\.cx: Input should be a finite number \(got nan\)"),
-    ("[camera]\nfx = inf", r"camera\.fx: Input should be a finite number \(got inf\)"),
-    ("[camera]\nfy = -inf", r"camera\.fy: Input should be a finite number"),
-    ("[superpixels]\ncount = true", r"superpixels\.count: Input should be a valid integer \(got True\)"),
-    ("[superpixels]\ncount = 30.0", r"superpixels\.count: Input should be a valid integer \(got 30\.0\)"),
-    ("[roi]\nradius_m = true", r"roi\.radius_m: Input should be a valid number \(got True\)"),
-    ("[roi]\nradius_m = \"0.4\"", r"roi\.radius_m: Input should be a valid number \(got '0\.4'\)"),
-    ("[collision]\nconservative = 1", r"collision\.conservative: Input should be a valid boolean \(got 1\)"),
-    ("[camera]\nmax_depth_m = 10.5", r"camera\.max_depth_m: Input should be less than or equal to 10"),
-    ("[roi]\nradius_m = 50", r"roi\.radius_m: Input should be less than or equal to 2"),
-    ("[obstacles]\nobstacle_radius_m = 2.5", r"obstacles\.obstacle_radius_m: Input should be less than or equal to 2"),
-    ("[superpixels]\ncount = 100000", r"superpixels\.count: Input should be less than or equal to 1000"),
-    ("[superpixels]\nmax_iterations = 1000", r"superpixels\.max_iterations: Input should be less than or equal to 100"),
-    ("[superpixels]\ncount = 200\nmax_iterations = 10",
-     r"superpixels: count x max_iterations \(200 x 10\) must be at most 1000"),
-    ("[skeleton]\nspacing_m = 1e-9", r"skeleton\.spacing_m: Input should be greater than or equal to 0\.005"),
-    ("[avoidance]\nrestore_gain = 1e9", r"avoidance\.restore_gain: Input should be less than or equal to 100"),
-    ("[watchdog]\nmax_joint_state_age_s = inf", r"watchdog\.max_joint_state_age_s: Input should be a finite number"),
-])
+@pytest.mark.parametrize(
+    "toml, key",
+    [
+        ("[camera]\nmax_depth_m = inf", r"camera\.max_depth_m: Input should be a finite number \(got inf\)"),
+        ("[camera]\ncx = nan", r"camera\.cx: Input should be a finite number \(got nan\)"),
+        ("[camera]\nfx = inf", r"camera\.fx: Input should be a finite number \(got inf\)"),
+        ("[camera]\nfy = -inf", r"camera\.fy: Input should be a finite number"),
+        ("[superpixels]\ncount = true", r"superpixels\.count: Input should be a valid integer \(got True\)"),
+        ("[superpixels]\ncount = 30.0", r"superpixels\.count: Input should be a valid integer \(got 30\.0\)"),
+        ("[roi]\nradius_m = true", r"roi\.radius_m: Input should be a valid number \(got True\)"),
+        ('[roi]\nradius_m = "0.4"', r"roi\.radius_m: Input should be a valid number \(got '0\.4'\)"),
+        ("[collision]\nconservative = 1", r"collision\.conservative: Input should be a valid boolean \(got 1\)"),
+        ("[camera]\nmax_depth_m = 10.5", r"camera\.max_depth_m: Input should be less than or equal to 10"),
+        ("[roi]\nradius_m = 50", r"roi\.radius_m: Input should be less than or equal to 2"),
+        (
+            "[obstacles]\nobstacle_radius_m = 2.5",
+            r"obstacles\.obstacle_radius_m: Input should be less than or equal to 2",
+        ),
+        ("[superpixels]\ncount = 100000", r"superpixels\.count: Input should be less than or equal to 1000"),
+        (
+            "[superpixels]\nmax_iterations = 1000",
+            r"superpixels\.max_iterations: Input should be less than or equal to 100",
+        ),
+        (
+            "[superpixels]\ncount = 200\nmax_iterations = 10",
+            r"superpixels: count x max_iterations \(200 x 10\) must be at most 1000",
+        ),
+        ("[skeleton]\nspacing_m = 1e-9", r"skeleton\.spacing_m: Input should be greater than or equal to 0\.005"),
+        ("[avoidance]\nrestore_gain = 1e9", r"avoidance\.restore_gain: Input should be less than or equal to 100"),
+        (
+            "[watchdog]\nmax_joint_state_age_s = inf",
+            r"watchdog\.max_joint_state_age_s: Input should be a finite number",
+        ),
+    ],
+)
 def test_a_value_outside_its_physical_range_is_refused_naming_the_key(tmp_path, toml, key):
     (tmp_path / "guard.toml").write_text(toml + "\n")
     with pytest.raises(ConfigError, match=rf"config file '.*guard\.toml': {key}"):
@@ -145,8 +165,9 @@ def test_a_value_outside_its_physical_range_is_refused_naming_the_key(tmp_path, 
 
 
 def test_a_ten_metre_depth_and_two_metre_radii_are_accepted():
-    config = config_from_dict({"camera": {"max_depth_m": 10}, "roi": {"radius_m": 2},
-                               "superpixels": {"count": 1000, "max_iterations": 1}})
+    config = config_from_dict(
+        {"camera": {"max_depth_m": 10}, "roi": {"radius_m": 2}, "superpixels": {"count": 1000, "max_iterations": 1}}
+    )
     assert (config.camera.max_depth_m, config.roi.radius_m, config.superpixels.count) == (10.0, 2.0, 1000)
 
 
@@ -172,8 +193,11 @@ def test_calibrate_refuses_absurd_coordinates_naming_row_and_column(tmp_path):
     with pytest.raises(CalibrationError, match=r"points_camera row 3, column y: 1e\+30 is beyond ±100 m"):
         calibrate(base, camera)
     path = write_pairs(tmp_path / "pairs.csv", base, camera)
-    one_line_error(run("calibrate", str(path), "-o", str(tmp_path / "c.json")), "pairs.csv line 5, column y_camera",
-                   "beyond ±100 m")
+    one_line_error(
+        run("calibrate", str(path), "-o", str(tmp_path / "c.json")),
+        "pairs.csv line 5, column y_camera",
+        "beyond ±100 m",
+    )
     assert not (tmp_path / "c.json").exists()
 
 

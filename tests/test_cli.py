@@ -50,7 +50,13 @@ def test_demo_writes_its_outputs(tmp_path):
     passing = summary["scenarios"]["passing_by"]
     assert passing["expect"] == "no_avoidance" and passing["expectation_met"]
     assert passing["min_true_distance_m"] >= 0.44
-    for key in ("max_end_effector_error_m", "avoid_reaction_s", "restore_time_s", "detection_accuracy", "perception_fps"):
+    for key in (
+        "max_end_effector_error_m",
+        "avoid_reaction_s",
+        "restore_time_s",
+        "detection_accuracy",
+        "perception_fps",
+    ):
         assert key in passing
     for name in ("passing_by.png", "passing_by.gif", "config.toml"):
         assert (tmp_path / "out" / name).stat().st_size > 500

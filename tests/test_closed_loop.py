@@ -16,11 +16,17 @@ from baxter_guard.result import ARMS
 from baxter_guard.sim.paths import GRAVITY_BASE
 from baxter_guard.sim.world import LEFT, RIGHT, World
 
-SHORT = Scenario("short_approach_and_leave", "a hand comes to 10 cm of the left forearm and leaves", DEFAULT_METHOD,
-                 duration_s=6.3, expect=("restore",),
-                 obstacles=(HandApproach(gap_m=0.10, start_s=1.3, duration_s=0.5, leave_at_s=2.3),))
+SHORT = Scenario(
+    "short_approach_and_leave",
+    "a hand comes to 10 cm of the left forearm and leaves",
+    DEFAULT_METHOD,
+    duration_s=6.3,
+    expect=("restore",),
+    obstacles=(HandApproach(gap_m=0.10, start_s=1.3, duration_s=0.5, leave_at_s=2.3),),
+)
 TWO_HANDS = SCENARIOS["two_hands"]
 THROWN = SCENARIOS["thrown_object"]
+
 
 @pytest.fixture(scope="module")
 def world(baxter):
@@ -133,7 +139,9 @@ def test_thrown_ball_is_in_free_flight_and_passes_at_its_gap(world):
     h = 1e-3
     c0, c1, c2 = (path.centre_base(motion.nearest_s + k * h) for k in (-1, 0, 1))
     np.testing.assert_allclose((c2 - 2 * c1 + c0) / h**2, GRAVITY_BASE, atol=1e-6)
-    assert np.linalg.norm(c2 - c0) / (2 * h) == pytest.approx(motion.speed_mps, abs=0.1)  # the pass point is a few ms away
+    assert np.linalg.norm(c2 - c0) / (2 * h) == pytest.approx(
+        motion.speed_mps, abs=0.1
+    )  # the pass point is a few ms away
     radius = 0.5 * motion.diameter_m
     assert world.sphere_gap(c1, radius, LEFT, q) == pytest.approx(0.10, abs=2e-4)
     times = np.arange(motion.nearest_s - motion.before_s, motion.nearest_s + motion.after_s, 1e-3)
@@ -174,7 +182,9 @@ def test_thrown_ball_keeps_d_c_and_the_pose_comes_back(thrown):
     assert summary["arms"]["left"]["threatened"]
     assert summary["arms"]["left"]["min_true_distance_m"] >= config.avoidance.critical_distance_m
     assert not summary["arms"]["right"]["threatened"] and not summary["arms"]["right"]["avoided"]
-    assert_no_phantom_avoidance(run, config, "left", max_closing_mps=THROWN.obstacles[0].speed_mps + config.avoidance.max_speed)
+    assert_no_phantom_avoidance(
+        run, config, "left", max_closing_mps=THROWN.obstacles[0].speed_mps + config.avoidance.max_speed
+    )
     assert summary["max_end_effector_error_m"] < 0.005
     assert summary["restore_time_s"] is not None and summary["restore_time_s"] < 3.5
     assert np.abs(run.steps[-1].q - run.q_start).max() < RESTORED_RAD
@@ -185,7 +195,9 @@ def test_thrown_ball_is_avoided_while_within_d_o(thrown):
     (67 ms, the ball moves ~23 cm) after it first was."""
     run, summary, config = thrown
     d_o = config.avoidance.start_distance_m
-    within = [i for i, s in enumerate(run.steps) if s.true_distance["left"] is not None and s.true_distance["left"] < d_o]
+    within = [
+        i for i, s in enumerate(run.steps) if s.true_distance["left"] is not None and s.true_distance["left"] < d_o
+    ]
     assert within
     assert any(run.steps[i].avoiding["left"] for i in range(within[0], within[-1] + 3))
     assert summary["arms"]["left"]["max_joint_deviation_rad"] > 0.01  # it moved

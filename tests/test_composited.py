@@ -15,12 +15,11 @@ from scipy.spatial import cKDTree
 from baxter_guard.config import CameraConfig
 from baxter_guard.result import LABEL_NONE, LABEL_OBSTACLE, LABEL_OTHER, LABEL_ROBOT
 from baxter_guard.sim import real_depth
-from baxter_guard.sim.composited import (background_layer, composite, people_layer, ping_pong, robot_layer, to_base)
+from baxter_guard.sim.composited import background_layer, composite, people_layer, ping_pong, robot_layer, to_base
 from baxter_guard.sim.kinect import KinectModel
 from baxter_guard.sim.raycast import PreparedScene
 from baxter_guard.sim.scenes import build_scene
 from baxter_guard.sim.world import LEFT, World
-
 from triangle_distance import point_mesh_distance
 
 DEFAULT_DATA = Path(__file__).resolve().parents[2] / "shared" / "fixtures" / "kinect-v1"
@@ -109,7 +108,7 @@ def test_zbuffer_keeps_the_nearest_point_and_splats():
     depth, index = real_depth.zbuffer(points, camera, np.array([1, 1, 1, 3]))
     assert depth[300, 400] == pytest.approx(1.2) and index[300, 400] == 1
     centre = (int(camera.cy + 0.5), int(camera.cx + 0.5))  # (0, 0, 1) projects to (319.5, 239.5), rounds to (320, 240)
-    assert (index[centre[0]:centre[0] + 3, centre[1]:centre[1] + 3] == 3).all()
+    assert (index[centre[0] : centre[0] + 3, centre[1] : centre[1] + 3] == 3).all()
     assert np.count_nonzero(index >= 0) == 1 + 9
 
 
@@ -119,11 +118,16 @@ def test_composite_shows_the_nearer_surface(office_scene, world):
     state = office_scene.state(1.0)
     rng_seed = 3
     frame = office_scene.render(state, CAMERA, KinectModel(), np.random.default_rng(rng_seed))
-    robot_mm, hits = KinectModel().render(PreparedScene(world.meshes.bodies(state.q), office_scene.T_camera_base_true), CAMERA,
-                                          np.random.default_rng(rng_seed))
+    robot_mm, hits = KinectModel().render(
+        PreparedScene(world.meshes.bodies(state.q), office_scene.T_camera_base_true),
+        CAMERA,
+        np.random.default_rng(rng_seed),
+    )
     approach = office_scene.approaches[0]
     t_camera = office_scene.T_camera_base_true[:3, :3] @ state.translations_base[0]
-    people, _, _ = people_layer([(approach.person.frames_m[state.real_frame], approach.person.masks[state.real_frame], t_camera)], CAMERA)
+    people, _, _ = people_layer(
+        [(approach.person.frames_m[state.real_frame], approach.person.masks[state.real_frame], t_camera)], CAMERA
+    )
     robot = robot_layer(robot_mm, hits.depth_m)
     background = background_layer(office_scene.office_mm[state.real_frame])
     depth, labels, _ = composite([robot, people, background])
@@ -155,7 +159,9 @@ def test_truth_is_the_exact_distance_of_the_visible_person_points(office_scene, 
     # The visible person points, rebuilt: the moved points of the obstacle pixels.
     approach = office_scene.approaches[0]
     t_camera = office_scene.T_camera_base_true[:3, :3] @ state.translations_base[0]
-    _, moved, index = people_layer([(approach.person.frames_m[state.real_frame], approach.person.masks[state.real_frame], t_camera)], CAMERA)
+    _, moved, index = people_layer(
+        [(approach.person.frames_m[state.real_frame], approach.person.masks[state.real_frame], t_camera)], CAMERA
+    )
     visible_base = to_base(moved[index[frame.truth_labels == LABEL_OBSTACLE]], office_scene.T_camera_base_true)
     near_vertex, _ = cKDTree(mesh.vertices).query(visible_base)
     candidates = visible_base[np.argsort(near_vertex)[:25]]
@@ -180,7 +186,9 @@ def test_the_person_comes_within_the_scripted_gap(office_scene, world):
     assert approach.gap_m - 0.01 <= distances[1.0] <= approach.gap_m + 0.03 < 0.3
     assert approach.gap_m - 0.01 <= distances[0.7] <= approach.gap_m + 0.03
     bodies = world.meshes.bodies(office_scene.q_ready)
-    points_base = to_base(approach.person.planning_points_camera, office_scene.T_camera_base_true) + approach.translation_base(1.0)
+    points_base = to_base(
+        approach.person.planning_points_camera, office_scene.T_camera_base_true
+    ) + approach.translation_base(1.0)
     assert world.surfaces.distance(bodies, LEFT, points_base).distance == pytest.approx(approach.gap_m, abs=5e-4)
     assert world.surfaces.distance(bodies, 0, points_base).distance > 0.05  # torso, head, pedestal
 

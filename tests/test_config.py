@@ -11,7 +11,14 @@ from baxter_guard.config import ConfigError, GuardConfig, config_from_dict, dump
 
 def test_defaults_are_the_papers_values():
     c = GuardConfig()
-    assert (c.camera.width, c.camera.height, c.camera.fx, c.camera.fy, c.camera.cx, c.camera.cy) == (640, 480, 525, 525, 319.5, 239.5)
+    assert (c.camera.width, c.camera.height, c.camera.fx, c.camera.fy, c.camera.cx, c.camera.cy) == (
+        640,
+        480,
+        525,
+        525,
+        319.5,
+        239.5,
+    )
     assert c.skeleton.spacing_m == 0.05
     assert c.roi.radius_m == 0.4
     assert c.superpixels.count == 30
@@ -47,7 +54,10 @@ def test_dump_round_trips():
         ({"superpixels": {"count": 0}}, r"superpixels\.count"),
         ({"superpixels": {"count": "many"}}, r"superpixels\.count: .*integer.*'many'"),
         ({"method": {"name": "magic"}}, r"method\.name"),
-        ({"avoidance": {"critical_distance_m": 0.3}}, r"avoidance: critical_distance_m \(0\.3\) must be below start_distance_m"),
+        (
+            {"avoidance": {"critical_distance_m": 0.3}},
+            r"avoidance: critical_distance_m \(0\.3\) must be below start_distance_m",
+        ),
         ({"camera": {"min_depth_m": 5.0}}, r"camera: min_depth_m"),
     ],
 )

@@ -56,6 +56,7 @@ def forearm_point(baxter, q) -> np.ndarray:
 
 # --- eq. 15: pseudo-inverse and null-space projector ---------------------------------------------
 
+
 def test_damped_pinv_is_the_right_inverse_without_damping_and_bounded_with_it(rng):
     J = rng.normal(size=(3, 7))
     np.testing.assert_allclose(damped_pinv(J, 0.0), J.T @ np.linalg.inv(J @ J.T), atol=1e-12)
@@ -110,8 +111,9 @@ def test_avoidance_velocity_is_v_max_at_and_below_d_c():
     p_obstacle = np.array([0.5, 0.2, 0.1])
     direction = np.array([0.0, 0.6, -0.8])
     for d in (D_C, 0.05, 1e-6):
-        np.testing.assert_allclose(avoidance_velocity(p_obstacle + d * direction, p_obstacle, D_O, D_C, V_MAX),
-                                   V_MAX * direction, atol=1e-12)
+        np.testing.assert_allclose(
+            avoidance_velocity(p_obstacle + d * direction, p_obstacle, D_O, D_C, V_MAX), V_MAX * direction, atol=1e-12
+        )
     with pytest.raises(ValueError, match="coincide"):
         avoidance_velocity(p_obstacle, p_obstacle, D_O, D_C, V_MAX)
     with pytest.raises(ValueError, match="d_c < d_o"):
@@ -142,8 +144,11 @@ def test_the_lead_is_eq_16_at_the_distance_predicted_ahead():
         assert lead_distance_m(receding, lead_time) == 0.0
         for d in (0.1, 0.2, 0.3):
             np.testing.assert_array_equal(
-                avoidance_velocity(p_obstacle + d * direction, p_obstacle, D_O, D_C, V_MAX, lead_distance_m(receding, lead_time)),
-                avoidance_velocity(p_obstacle + d * direction, p_obstacle, D_O, D_C, V_MAX))
+                avoidance_velocity(
+                    p_obstacle + d * direction, p_obstacle, D_O, D_C, V_MAX, lead_distance_m(receding, lead_time)
+                ),
+                avoidance_velocity(p_obstacle + d * direction, p_obstacle, D_O, D_C, V_MAX),
+            )
     assert lead_distance_m(0.6, 0.0) == 0.0  # lead_time 0: the paper's law
     with pytest.raises(ValueError, match="lead_time_s"):
         lead_distance_m(0.6, -0.1)
@@ -172,6 +177,7 @@ def test_controller_applies_the_lead_of_the_obstacles_closing_speed(baxter, q_re
 
 
 # --- eq. 17, 19, 20, 18 on synthetic matrices ---------------------------------------------------
+
 
 def test_restoring_velocity_scalar_and_matrix_gain():
     e_r = np.array([0.1, -0.2, 0.3])
@@ -238,9 +244,11 @@ def test_controller_blends_z_o_and_z_r_while_avoiding_and_restores_in_full_other
     Je_pinv, N = damped_pinv(J_e, 0.01), null_space_projector(J_e)
     p_robot = forearm_point(baxter, q)
     direction = np.array([0.0, 0.6, 0.8])
-    cases = ((Obstacle(p_robot, p_robot - 0.15 * direction, FOREARM), blend),  # inside d_o: avoiding
-             (Obstacle(p_robot, p_robot - 0.40 * direction, FOREARM), 0.0),  # beyond d_o
-             (None, 0.0))
+    cases = (
+        (Obstacle(p_robot, p_robot - 0.15 * direction, FOREARM), blend),  # inside d_o: avoiding
+        (Obstacle(p_robot, p_robot - 0.40 * direction, FOREARM), 0.0),  # beyond d_o
+        (None, 0.0),
+    )
     for obstacle, alpha in cases:
         command = controller.step(q, obstacle)
         controller.reset(q_ready)  # the parallel system back at the ready pose: the same e_r each case
@@ -251,8 +259,12 @@ def test_controller_blends_z_o_and_z_r_while_avoiding_and_restores_in_full_other
         else:
             np.testing.assert_array_equal(command.z_o, 0.0)
         task = Je_pinv @ (2.0 * command.e_x_base)
-        np.testing.assert_allclose(command.joint_velocity_unlimited,
-                                   task + N @ (alpha * command.z_o + (1 - alpha) * command.z_r), rtol=0, atol=1e-12)
+        np.testing.assert_allclose(
+            command.joint_velocity_unlimited,
+            task + N @ (alpha * command.z_o + (1 - alpha) * command.z_r),
+            rtol=0,
+            atol=1e-12,
+        )
         if not alpha:
             np.testing.assert_allclose(command.joint_velocity_unlimited, task + N @ command.z_r, rtol=0, atol=1e-12)
             # eq. 20 in full: the joints move along e_r at the asked speed K_r |e_r| (J_r = I)
@@ -261,6 +273,7 @@ def test_controller_blends_z_o_and_z_r_while_avoiding_and_restores_in_full_other
 
 
 # --- joint limits -------------------------------------------------------------------------------
+
 
 def test_velocity_limits_scale_the_command_uniformly():
     limit = np.array([1.5, 1.5, 4.0])
@@ -313,6 +326,7 @@ def test_controller_zeroes_the_joint_at_its_position_limit(baxter, q_ready):
 
 # --- the controller on Baxter at the ready pose -------------------------------------------------
 
+
 def test_without_obstacle_the_law_is_pure_tracking(baxter, q_ready):
     controller = left_controller(baxter)
     controller.reset(q_ready)
@@ -333,8 +347,10 @@ def test_without_obstacle_the_law_is_pure_tracking(baxter, q_ready):
 
 
 def test_controller_takes_the_pinocchio_robot_and_its_joint_order(baxter, q_ready):
-    from_robot, from_pinocchio = left_controller(baxter), ArmController(
-        baxter.pinocchio, LEFT_ARM, "left_gripper", AvoidanceConfig(), DT)
+    from_robot, from_pinocchio = (
+        left_controller(baxter),
+        ArmController(baxter.pinocchio, LEFT_ARM, "left_gripper", AvoidanceConfig(), DT),
+    )
     assert from_pinocchio.robot_joint_names == baxter.pinocchio.joint_names
     q_pin = baxter.pinocchio.q_from(baxter.joint_names, q_ready)
     for controller, q in ((from_robot, q_ready), (from_pinocchio, q_pin)):
@@ -413,6 +429,7 @@ def test_parallel_system_is_the_arm_without_obstacles(baxter, q_ready):
 
 # --- closed loop, kinematic (no perception) -----------------------------------------------------
 
+
 def test_closed_loop_forearm_avoids_a_fixed_obstacle_and_the_pose_is_restored(baxter, q_ready):
     """100 Hz, q integrated from the commanded velocities. An obstacle point 0.12 m beside the left
     forearm: for 3 s the forearm point moves away monotonically while the hand stays within 2 cm
@@ -446,6 +463,7 @@ def test_closed_loop_forearm_avoids_a_fixed_obstacle_and_the_pose_is_restored(ba
 
 
 # --- bad input ----------------------------------------------------------------------------------
+
 
 def test_bad_input_is_a_value_error_naming_it(baxter, q_ready):
     config = AvoidanceConfig()

@@ -47,7 +47,9 @@ class FakeDevice:
 def test_device_frames_get_the_nearest_joints_and_unmatched_ones_are_rejected():
     depth = np.full((2, 3), 1000, np.uint16)
     clock, bridge = FakeClock(), FakeBridge()
-    frames = DeviceFrames(FakeDevice([(depth, 10.01, 0), (depth, 11.0, 1)]), bridge, "OpenNI2", lost_after_s=0.5, clock=clock)
+    frames = DeviceFrames(
+        FakeDevice([(depth, 10.01, 0), (depth, 11.0, 1)]), bridge, "OpenNI2", lost_after_s=0.5, clock=clock
+    )
     assert not frames.ok  # no frame yet
     frame = frames.next(0.1)
     assert frame.t == 10.01 and frame.joints.tolist() == [0.5, -0.5] and frame.depth is depth

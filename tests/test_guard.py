@@ -24,13 +24,25 @@ def test_all_zero_depth_gives_a_valid_empty_result(guard):
     assert r.labels.shape == (480, 640) and r.labels.dtype == np.uint8 and (r.labels == LABEL_NONE).all()
     assert all(a.distance is None and a.obstacle_points == 0 for a in r.arms.values())
     assert (r.superpixel_sizes == 0).all()
-    assert set(r.timings_ms) == {"skeleton", "roi", "superpixels", "self_identification", "obstacles", "collision", "total"}
+    assert set(r.timings_ms) == {
+        "skeleton",
+        "roi",
+        "superpixels",
+        "self_identification",
+        "obstacles",
+        "collision",
+        "total",
+    }
 
 
 @pytest.mark.parametrize(
     "depth, q, message",
     [
-        (np.zeros((480, 640), np.float32), np.zeros(6), r"depth: expected \(480, 640\) uint16, got \(480, 640\) float32"),
+        (
+            np.zeros((480, 640), np.float32),
+            np.zeros(6),
+            r"depth: expected \(480, 640\) uint16, got \(480, 640\) float32",
+        ),
         (np.zeros((240, 320), np.uint16), np.zeros(6), r"depth: expected \(480, 640\) uint16, got \(240, 320\) uint16"),
         (np.zeros((640, 480), np.uint16).T, np.zeros(6), "C-contiguous"),
         (np.zeros((480, 640), np.uint16), np.zeros(5), r"joint positions: expected \(6,\) float64, got \(5,\) float64"),

@@ -86,8 +86,9 @@ def test_projector_shadow_left_of_an_object():
     past the box's left edge only where the projector's ray clears the box, so a band on the
     image's left of the box, f·b·(1/0.95 − 1/2) ≈ 21.8 px wide, has no reading; none on the right."""
     box = trimesh.creation.box(extents=[0.2, 0.2, 0.1]).apply_translation([0.0, 0.0, 1.0])
-    depth, truth = render(KinectModel(noise=False, quantise=False, shadows=True, holes=False),
-                          [wall(2.0), Body("box", LABEL_OBJECT, box)])
+    depth, truth = render(
+        KinectModel(noise=False, quantise=False, shadows=True, holes=False), [wall(2.0), Body("box", LABEL_OBJECT, box)]
+    )
     row = 240
     a = (np.arange(KINECT.width) - KINECT.cx) / KINECT.fx  # x/z of each pixel's ray
     corners = np.array([[x, z] for x in (-0.1, 0.1) for z in (0.95, 1.05)])
@@ -112,7 +113,9 @@ def test_grazing_incidence_gives_holes(tilt_deg, readings):
     assert truth.hit.all()
     assert np.abs(truth.incidence_rad - alpha).max() < np.deg2rad(3.6)
     assert (depth > 0).all() if readings else (depth == 0).all()
-    ideal, _ = render(KinectModel(noise=False, quantise=False, shadows=False, holes=False, max_range_m=8.0), bodies, NARROW)
+    ideal, _ = render(
+        KinectModel(noise=False, quantise=False, shadows=False, holes=False, max_range_m=8.0), bodies, NARROW
+    )
     assert (ideal > 0).all()  # the holes come from the incidence, not the range
 
 
@@ -141,8 +144,10 @@ def test_posed_bodies_seen_from_a_posed_camera_give_the_same_image():
     box = trimesh.creation.box(extents=[0.2, 0.2, 0.1])
     T_camera_box = trimesh.transformations.rotation_matrix(0.4, [0.3, 1.0, 0.2], point=[0.0, 0.0, 1.0])
     T_camera_box[:3, 3] += [0.0, 0.0, 1.0]
-    posed = [Body("wall", LABEL_OTHER, wall(2.0).mesh, T_base_body=T_base_camera),
-             Body("box", LABEL_OBJECT, box, T_base_body=T_base_camera @ T_camera_box)]
+    posed = [
+        Body("wall", LABEL_OTHER, wall(2.0).mesh, T_base_body=T_base_camera),
+        Body("box", LABEL_OBJECT, box, T_base_body=T_base_camera @ T_camera_box),
+    ]
     baked = [wall(2.0), Body("box", LABEL_OBJECT, box.copy().apply_transform(T_camera_box))]
     for model in (KinectModel.ideal(), KinectModel()):
         a, truth = model.render(PreparedScene(posed, T_camera_base), KINECT, np.random.default_rng(1))
@@ -174,4 +179,6 @@ def test_noisy_baxter_frame(baxter):
     assert (depth[~robot] > 0).sum() < 0.03 * robot.sum()
     z = float(np.median(truth.depth_m[robot]))
     error = np.abs(depth[read] / 1000.0 - truth.depth_m[read])
-    assert np.median(error) == pytest.approx(0.674 * predicted_sigma_m(z, np.array([0.5]), True), rel=0.3)  # θ ≈ 30° typical
+    assert np.median(error) == pytest.approx(
+        0.674 * predicted_sigma_m(z, np.array([0.5]), True), rel=0.3
+    )  # θ ≈ 30° typical

@@ -6,8 +6,17 @@ import numpy as np
 import pytest
 from scipy.spatial.transform import Rotation
 
-FRAMES_PER_ARM = ["upper_shoulder", "lower_shoulder", "upper_elbow", "lower_elbow", "upper_forearm",
-                  "lower_forearm", "wrist", "hand_link", "gripper"]
+FRAMES_PER_ARM = [
+    "upper_shoulder",
+    "lower_shoulder",
+    "upper_elbow",
+    "lower_elbow",
+    "upper_forearm",
+    "lower_forearm",
+    "wrist",
+    "hand_link",
+    "gripper",
+]
 
 
 def _random_configurations(robot, n: int, seed: int) -> np.ndarray:

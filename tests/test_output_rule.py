@@ -20,14 +20,23 @@ from typer.testing import CliRunner
 from baxter_guard.cli import app
 from baxter_guard.outputs import MANIFEST_FILE, claim_directory, read_manifest
 from baxter_guard.recording import Recording
-
 from conftest import URDF_DIR
 from test_calibration import T_TRUE, apply, reach_points, write_csv
 from test_cli import SCRIPT, run
 from test_recording import GAPS, scene_frames, write_scene_recording, write_small
 
-WRITING_COMMANDS = ("calibrate", "replay", "evaluate", "simulate", "record", "run", "fakenect-dump", "demo",
-                    "systemd-unit", "bench")
+WRITING_COMMANDS = (
+    "calibrate",
+    "replay",
+    "evaluate",
+    "simulate",
+    "record",
+    "run",
+    "fakenect-dump",
+    "demo",
+    "systemd-unit",
+    "bench",
+)
 
 
 def invoke(*args: str):
@@ -54,7 +63,9 @@ def tree(directory: Path) -> dict[str, bytes]:
 
 def leftovers(folder: Path) -> list[str]:
     """Staging (`.NAME.*.tmp`) and replaced outputs (`.NAME.old-*`) left in `folder`."""
-    return sorted(p.name for p in folder.iterdir() if p.name.startswith(".") and (".tmp" in p.name or ".old-" in p.name))
+    return sorted(
+        p.name for p in folder.iterdir() if p.name.startswith(".") and (".tmp" in p.name or ".old-" in p.name)
+    )
 
 
 @pytest.fixture
@@ -95,17 +106,34 @@ def test_calibrate_refuses_to_write_over_its_pairs_file(pairs):
 def test_an_output_holding_or_inside_an_input_is_refused(tmp_path, guard_toml, recording):
     (tmp_path / "runs").mkdir()
     (tmp_path / "runs" / "guard.toml").write_text(guard_toml.read_text())
-    refused(invoke("run", "-c", str(tmp_path / "runs" / "guard.toml"), "-o", str(tmp_path / "runs")),
-            f"{tmp_path / 'runs'} holds the input {tmp_path / 'runs' / 'guard.toml'}")
-    refused(invoke("replay", str(recording), "-o", str(recording / "depth"), "--overwrite"),
-            f"{recording / 'depth'} is inside the input folder {recording}")
+    refused(
+        invoke("run", "-c", str(tmp_path / "runs" / "guard.toml"), "-o", str(tmp_path / "runs")),
+        f"{tmp_path / 'runs'} holds the input {tmp_path / 'runs' / 'guard.toml'}",
+    )
+    refused(
+        invoke("replay", str(recording), "-o", str(recording / "depth"), "--overwrite"),
+        f"{recording / 'depth'} is inside the input folder {recording}",
+    )
     (tmp_path / "evaluation" / "recordings").mkdir(parents=True)
-    refused(invoke("evaluate", "--recordings", str(tmp_path / "evaluation" / "recordings"), "-o",
-                   str(tmp_path / "evaluation")),
-            f"{tmp_path / 'evaluation'} holds the input {tmp_path / 'evaluation' / 'recordings'}")
+    refused(
+        invoke(
+            "evaluate", "--recordings", str(tmp_path / "evaluation" / "recordings"), "-o", str(tmp_path / "evaluation")
+        ),
+        f"{tmp_path / 'evaluation'} holds the input {tmp_path / 'evaluation' / 'recordings'}",
+    )
     (tmp_path / "calibration.json").write_text("{}")
-    refused(invoke("systemd-unit", "-c", str(guard_toml), "--calibration", str(tmp_path / "calibration.json"),
-                   "-o", str(guard_toml)), f"{guard_toml} is the input {guard_toml}")
+    refused(
+        invoke(
+            "systemd-unit",
+            "-c",
+            str(guard_toml),
+            "--calibration",
+            str(tmp_path / "calibration.json"),
+            "-o",
+            str(guard_toml),
+        ),
+        f"{guard_toml} is the input {guard_toml}",
+    )
     assert len(Recording.open(recording)) == len(GAPS)
 
 
@@ -120,8 +148,12 @@ def test_replay_keeps_a_users_file_in_an_earlier_replays_output(tmp_path, record
         assert done.returncode == 0, done.stderr
     (out / "notes.txt").write_text("keep me")
     before = tree(out)
-    refused(invoke("replay", str(recording), "-o", str(out), "-c", str(guard_toml)), f"{out / 'notes.txt'}",
-            "was not written by `baxter-guard replay`", "--overwrite")
+    refused(
+        invoke("replay", str(recording), "-o", str(out), "-c", str(guard_toml)),
+        f"{out / 'notes.txt'}",
+        "was not written by `baxter-guard replay`",
+        "--overwrite",
+    )
     assert tree(out) == before
     done = run("replay", str(recording), "-o", str(out), "-c", str(guard_toml), "--overwrite")
     assert done.returncode == 0, done.stderr
@@ -134,8 +166,11 @@ def test_replay_does_not_wipe_a_run_output(tmp_path, recording, guard_toml):
     (tmp_path / "runs" / "results.jsonl").write_text('{"index": 0}\n')
     (tmp_path / "runs" / "config.toml").write_text("[roi]\n")
     before = tree(tmp_path / "runs")
-    refused(invoke("replay", str(recording), "-o", str(tmp_path / "runs"), "-c", str(guard_toml)),
-            f"{tmp_path / 'runs'} exists and is not a replay output", "--overwrite")
+    refused(
+        invoke("replay", str(recording), "-o", str(tmp_path / "runs"), "-c", str(guard_toml)),
+        f"{tmp_path / 'runs'} exists and is not a replay output",
+        "--overwrite",
+    )
     assert tree(tmp_path / "runs") == before
 
 
@@ -147,29 +182,43 @@ def test_outputs_carry_a_manifest_naming_the_command_and_its_files(tmp_path, rec
     assert manifest["files"] == ["config.toml", *(f"labels/{i:06d}.png" for i in range(len(GAPS))), "results.jsonl"]
     claim_directory(tmp_path / "runs", "run", ("results.jsonl", "config.toml"))
     (tmp_path / "runs" / "results.jsonl").write_text('{"index": 0}\n')
-    refused(invoke("replay", str(recording), "-o", str(tmp_path / "runs"), "-c", str(guard_toml)),
-            f"{tmp_path / 'runs'} is a run's results folder of `baxter-guard run`, not a replay output")
+    refused(
+        invoke("replay", str(recording), "-o", str(tmp_path / "runs"), "-c", str(guard_toml)),
+        f"{tmp_path / 'runs'} is a run's results folder of `baxter-guard run`, not a replay output",
+    )
     (tmp_path / "bare").mkdir()
     (tmp_path / "bare" / MANIFEST_FILE).write_text("not json")
-    refused(invoke("replay", str(recording), "-o", str(tmp_path / "bare"), "-c", str(guard_toml)),
-            f"{tmp_path / 'bare'} exists and is not a replay output (it has no readable {MANIFEST_FILE})")
+    refused(
+        invoke("replay", str(recording), "-o", str(tmp_path / "bare"), "-c", str(guard_toml)),
+        f"{tmp_path / 'bare'} exists and is not a replay output (it has no readable {MANIFEST_FILE})",
+    )
 
 
 def test_run_appends_only_to_its_own_folder(tmp_path, guard_toml):
     # The refusal comes before anything live is opened, so no sensor or ROS master is needed.
     (tmp_path / "mine").mkdir()
     (tmp_path / "mine" / "thesis.tex").write_text("precious")
-    refused(invoke("run", "-c", str(guard_toml), "-o", str(tmp_path / "mine")),
-            f"{tmp_path / 'mine'} exists and is not a run's results folder")
+    refused(
+        invoke("run", "-c", str(guard_toml), "-o", str(tmp_path / "mine")),
+        f"{tmp_path / 'mine'} exists and is not a run's results folder",
+    )
     claim_directory(tmp_path / "runs", "run", ("config.toml", "results.jsonl"))
     (tmp_path / "runs" / "extra.log").write_text("mine")
-    refused(invoke("run", "-c", str(guard_toml), "-o", str(tmp_path / "runs")),
-            f"{tmp_path / 'runs' / 'extra.log'} was not written by `baxter-guard run`")
+    refused(
+        invoke("run", "-c", str(guard_toml), "-o", str(tmp_path / "runs")),
+        f"{tmp_path / 'runs' / 'extra.log'} was not written by `baxter-guard run`",
+    )
 
 
-@pytest.mark.parametrize("command", [
-    ["record", "--source", "ros"], ["demo", "--scenario", "passing_by"], ["evaluate", "--scenes", "hand_passing"],
-    ["simulate", "hand_passing"]])
+@pytest.mark.parametrize(
+    "command",
+    [
+        ["record", "--source", "ros"],
+        ["demo", "--scenario", "passing_by"],
+        ["evaluate", "--scenes", "hand_passing"],
+        ["simulate", "hand_passing"],
+    ],
+)
 def test_a_users_folder_is_refused_by_every_directory_command(tmp_path, command):
     (tmp_path / "mine").mkdir()
     (tmp_path / "mine" / "thesis.tex").write_text("precious")
@@ -181,8 +230,11 @@ def test_an_earlier_recording_is_replaced_only_with_overwrite(tmp_path):
     write_small(tmp_path / "rec")
     before = tree(tmp_path / "rec")
     for command in (["simulate", "hand_passing"], ["record", "--source", "ros"]):
-        refused(invoke(*command, "-o", str(tmp_path / "rec")),
-                f"{tmp_path / 'rec'} already holds a recording (written by `baxter-guard record`)", "--overwrite")
+        refused(
+            invoke(*command, "-o", str(tmp_path / "rec")),
+            f"{tmp_path / 'rec'} already holds a recording (written by `baxter-guard record`)",
+            "--overwrite",
+        )
     assert tree(tmp_path / "rec") == before
 
 
@@ -191,10 +243,15 @@ def test_file_outputs_replace_only_their_own_earlier_file(tmp_path, pairs):
     for _ in range(2):
         assert invoke("calibrate", str(pairs), "-o", str(output)).exit_code == 0
     (tmp_path / "notes.json").write_text('{"mine": true}\n')
-    refused(invoke("calibrate", str(pairs), "-o", str(tmp_path / "notes.json")),
-            f"{tmp_path / 'notes.json'} exists and is not a calibration file", "--overwrite")
-    refused(invoke("bench", "--json", str(tmp_path / "notes.json")),
-            f"{tmp_path / 'notes.json'} exists and is not a bench results file")
+    refused(
+        invoke("calibrate", str(pairs), "-o", str(tmp_path / "notes.json")),
+        f"{tmp_path / 'notes.json'} exists and is not a calibration file",
+        "--overwrite",
+    )
+    refused(
+        invoke("bench", "--json", str(tmp_path / "notes.json")),
+        f"{tmp_path / 'notes.json'} exists and is not a bench results file",
+    )
     assert (tmp_path / "notes.json").read_text() == '{"mine": true}\n'
     assert invoke("calibrate", str(pairs), "-o", str(tmp_path / "notes.json"), "--overwrite").exit_code == 0
     assert "T_camera_base" in json.loads((tmp_path / "notes.json").read_text())
@@ -210,8 +267,11 @@ def test_replay_does_not_write_through_a_symlink_to_a_directory(tmp_path, record
     assert done.returncode == 0, done.stderr
     before = tree(real)
     link.symlink_to(real, target_is_directory=True)
-    refused(invoke("replay", str(recording), "-o", str(link), "-c", str(guard_toml)),
-            f"{link} is a symbolic link (to {real})", "--overwrite")
+    refused(
+        invoke("replay", str(recording), "-o", str(link), "-c", str(guard_toml)),
+        f"{link} is a symbolic link (to {real})",
+        "--overwrite",
+    )
     assert link.is_symlink() and tree(real) == before and leftovers(tmp_path) == []
     done = run("replay", str(recording), "-o", str(link), "-c", str(guard_toml), "--overwrite")
     assert done.returncode == 0, done.stderr
@@ -238,9 +298,13 @@ def test_a_device_node_is_never_replaced(tmp_path, pairs, recording):
         os.mknod(node, 0o666 | stat.S_IFCHR, os.makedev(1, 7))
     except PermissionError as e:
         pytest.skip(f"this container does not let root make device nodes: {e}")
-    refused(invoke("calibrate", str(pairs), "-o", str(node)), f"{node} is a character device", "--overwrite writes into it")
+    refused(
+        invoke("calibrate", str(pairs), "-o", str(node)), f"{node} is a character device", "--overwrite writes into it"
+    )
     assert stat.S_ISCHR(node.lstat().st_mode)
-    refused(invoke("calibrate", str(pairs), "-o", str(node), "--overwrite"), f"cannot write {node}: No space left on device")
+    refused(
+        invoke("calibrate", str(pairs), "-o", str(node), "--overwrite"), f"cannot write {node}: No space left on device"
+    )
     assert stat.S_ISCHR(node.lstat().st_mode)
     refused(invoke("replay", str(recording), "-o", str(node)), f"{node} is a character device, not a directory")
 
@@ -248,8 +312,18 @@ def test_a_device_node_is_never_replaced(tmp_path, pairs, recording):
 def test_a_fifo_is_never_replaced(tmp_path, guard_toml):
     os.mkfifo(tmp_path / "unit")
     (tmp_path / "calibration.json").write_text("{}")
-    refused(invoke("systemd-unit", "-c", str(guard_toml), "--calibration", str(tmp_path / "calibration.json"),
-                   "-o", str(tmp_path / "unit")), f"{tmp_path / 'unit'} is a FIFO")
+    refused(
+        invoke(
+            "systemd-unit",
+            "-c",
+            str(guard_toml),
+            "--calibration",
+            str(tmp_path / "calibration.json"),
+            "-o",
+            str(tmp_path / "unit"),
+        ),
+        f"{tmp_path / 'unit'} is a FIFO",
+    )
     assert stat.S_ISFIFO((tmp_path / "unit").lstat().st_mode)
 
 
@@ -280,8 +354,12 @@ def long_recording(tmp_path_factory, test_robot) -> Path:
 @pytest.mark.parametrize("signum", [signal.SIGTERM, signal.SIGINT], ids=["SIGTERM", "SIGINT"])
 def test_a_signal_during_replay_leaves_no_staging(tmp_path, long_recording, guard_toml, signum):
     out = tmp_path / "out"
-    process = subprocess.Popen([str(SCRIPT), "replay", str(long_recording), "-o", str(out), "--labels",
-                                "-c", str(guard_toml)], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    process = subprocess.Popen(
+        [str(SCRIPT), "replay", str(long_recording), "-o", str(out), "--labels", "-c", str(guard_toml)],
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+    )
     deadline = time.monotonic() + 60
     while not list(tmp_path.glob(".out.*.tmp")):
         assert process.poll() is None, f"replay ended before staging was seen: {process.communicate()}"

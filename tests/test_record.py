@@ -23,9 +23,27 @@ def test_record_writes_what_was_published(ros_env, test_robot, tmp_path):
     robot = {"name": "test_dual_arm", "urdf": URDF_DIR / "test_dual_arm.urdf"}
     args = write_inputs(tmp_path, robot, ANALYTIC, T_CAMERA_BASE)
     code = "from baxter_guard.cli import main; main()"
-    recorder = subprocess.Popen([sys.executable, "-c", code, "record", "--source", "ros", "--depth-topic", DEPTH_TOPIC,
-                                 "-o", str(tmp_path / "rec"), "--frames", "3", *args], env=ros_env,
-                                stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    recorder = subprocess.Popen(
+        [
+            sys.executable,
+            "-c",
+            code,
+            "record",
+            "--source",
+            "ros",
+            "--depth-topic",
+            DEPTH_TOPIC,
+            "-o",
+            str(tmp_path / "rec"),
+            "--frames",
+            "3",
+            *args,
+        ],
+        env=ros_env,
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+    )
     peer = Peer(ros_env)
     q = joints(test_robot)
     depths = [rendered(test_robot, ANALYTIC, gap_m=gap)[2].depth for gap in (0.2, 0.1, 0.05)]

@@ -17,7 +17,6 @@ from baxter_guard.config import CameraConfig, GuardConfig
 from baxter_guard.outputs import MANIFEST_FILE
 from baxter_guard.recording import FORMAT, Recording, RecordingError, RecordingMeta, RecordingWriter
 from baxter_guard.result import ARMS
-
 from scenes import T_CAMERA_BASE, joints, rendered
 
 GAPS = (0.15, 0.12, 0.09, 0.06)
@@ -28,9 +27,18 @@ GAPS = (0.15, 0.12, 0.09, 0.06)
 
 
 def scene_meta(robot, camera: CameraConfig, joint_names: list[str] | None = None) -> RecordingMeta:
-    return RecordingMeta(width=camera.width, height=camera.height, fx=camera.fx, fy=camera.fy, cx=camera.cx,
-                         cy=camera.cy, depth_unit_m=camera.depth_unit_m, T_camera_base=T_CAMERA_BASE,
-                         joint_names=joint_names or list(robot.joint_names), robot="test_dual_arm")
+    return RecordingMeta(
+        width=camera.width,
+        height=camera.height,
+        fx=camera.fx,
+        fy=camera.fy,
+        cx=camera.cx,
+        cy=camera.cy,
+        depth_unit_m=camera.depth_unit_m,
+        T_camera_base=T_CAMERA_BASE,
+        joint_names=joint_names or list(robot.joint_names),
+        robot="test_dual_arm",
+    )
 
 
 def _truth_arms(scene) -> dict:
@@ -41,8 +49,11 @@ def _truth_arms(scene) -> dict:
         if not np.isfinite(d):
             arms[name] = {"distance": None, "p_robot": None, "p_obstacle": None}
             continue
-        arms[name] = {"distance": d, "p_robot": (T_base_camera[:3, :3] @ p_robot + T_base_camera[:3, 3]).tolist(),
-                      "p_obstacle": (T_base_camera[:3, :3] @ p_obstacle + T_base_camera[:3, 3]).tolist()}
+        arms[name] = {
+            "distance": d,
+            "p_robot": (T_base_camera[:3, :3] @ p_robot + T_base_camera[:3, 3]).tolist(),
+            "p_obstacle": (T_base_camera[:3, :3] @ p_obstacle + T_base_camera[:3, 3]).tolist(),
+        }
     return arms
 
 
@@ -52,8 +63,15 @@ def scene_frames(robot, gaps=GAPS) -> list[dict]:
     frames = []
     for i, gap in enumerate(gaps):
         scene, _, image = rendered(robot, camera, gap_m=gap)
-        frames.append({"t": i / 30, "depth": image.depth, "joints": joints(robot),
-                       "truth_labels": image.kind, "truth_arms": _truth_arms(scene)})
+        frames.append(
+            {
+                "t": i / 30,
+                "depth": image.depth,
+                "joints": joints(robot),
+                "truth_labels": image.kind,
+                "truth_arms": _truth_arms(scene),
+            }
+        )
     return frames
 
 
@@ -75,8 +93,18 @@ W, H = 64, 48
 
 
 def small_meta() -> RecordingMeta:
-    return RecordingMeta(width=W, height=H, fx=50.0, fy=51.0, cx=31.5, cy=23.5, depth_unit_m=0.001,
-                         T_camera_base=T_CAMERA_BASE, joint_names=JOINT_NAMES, robot="test_dual_arm")
+    return RecordingMeta(
+        width=W,
+        height=H,
+        fx=50.0,
+        fy=51.0,
+        cx=31.5,
+        cy=23.5,
+        depth_unit_m=0.001,
+        T_camera_base=T_CAMERA_BASE,
+        joint_names=JOINT_NAMES,
+        robot="test_dual_arm",
+    )
 
 
 def small_frames(n: int = 3) -> list[dict]:
@@ -85,10 +113,19 @@ def small_frames(n: int = 3) -> list[dict]:
     for i in range(n):
         depth = rng.integers(0, 65536, (H, W), dtype=np.uint16)
         depth[0, :4] = [0, 32767, 32768, 65535]
-        arms = {"left": {"distance": 0.1 + i / 7, "p_robot": [0.1, 0.2 / 3, i / 9], "p_obstacle": [1.0, -2.0, 1 / 3]},
-                "right": {"distance": None, "p_robot": None, "p_obstacle": None}}
-        frames.append({"t": i / 30, "depth": depth, "joints": rng.normal(size=3),
-                       "truth_labels": rng.integers(0, 5, (H, W), dtype=np.uint8), "truth_arms": arms})
+        arms = {
+            "left": {"distance": 0.1 + i / 7, "p_robot": [0.1, 0.2 / 3, i / 9], "p_obstacle": [1.0, -2.0, 1 / 3]},
+            "right": {"distance": None, "p_robot": None, "p_obstacle": None},
+        }
+        frames.append(
+            {
+                "t": i / 30,
+                "depth": depth,
+                "joints": rng.normal(size=3),
+                "truth_labels": rng.integers(0, 5, (H, W), dtype=np.uint8),
+                "truth_arms": arms,
+            }
+        )
     return frames
 
 
@@ -125,8 +162,19 @@ def test_round_trip_is_exact(tmp_path):
 def test_the_files_are_those_of_design_section_4(tmp_path):
     write_small(tmp_path / "rec")
     meta = json.loads((tmp_path / "rec" / "meta.json").read_text())
-    assert set(meta) == {"format", "width", "height", "fx", "fy", "cx", "cy", "depth_unit_m", "T_camera_base",
-                         "joint_names", "robot"}
+    assert set(meta) == {
+        "format",
+        "width",
+        "height",
+        "fx",
+        "fy",
+        "cx",
+        "cy",
+        "depth_unit_m",
+        "T_camera_base",
+        "joint_names",
+        "robot",
+    }
     line = json.loads((tmp_path / "rec" / "frames.jsonl").read_text().splitlines()[1])
     assert line["index"] == 1 and line["depth"] == "depth/000001.png" and len(line["joints"]) == 3
     truth = json.loads((tmp_path / "rec" / "truth.jsonl").read_text().splitlines()[1])
@@ -213,15 +261,24 @@ def test_a_directory_that_is_not_a_recording_is_refused_naming_it(tmp_path):
     assert (tmp_path / "notes" / "thesis.tex").read_text() == "precious"
 
 
-@pytest.mark.parametrize("change, message", [
-    ({"depth": np.zeros((H, W + 1), np.uint16)}, "frame 0: depth must be a (48, 64) uint16"),
-    ({"depth": np.zeros((H, W), np.float32)}, "frame 0: depth must be a (48, 64) uint16 array (meta 64x48), got float32"),
-    ({"joints": np.zeros(4)}, "frame 0: joints (meta.joint_names order) must be a list of 3 numbers, got 4 values"),
-    ({"joints": np.array([0.0, np.nan, 0.0])}, "frame 0: joints (meta.joint_names order)[1] must be a finite number"),
-    ({"t": float("inf")}, "frame 0: t must be a finite number"),
-    ({"truth_labels": np.full((H, W), 9, np.uint8)}, "truth_labels has code 9"),
-    ({"truth_arms": {"left": {}}}, "truth_arms must be an object with keys ['left', 'right']"),
-])
+@pytest.mark.parametrize(
+    "change, message",
+    [
+        ({"depth": np.zeros((H, W + 1), np.uint16)}, "frame 0: depth must be a (48, 64) uint16"),
+        (
+            {"depth": np.zeros((H, W), np.float32)},
+            "frame 0: depth must be a (48, 64) uint16 array (meta 64x48), got float32",
+        ),
+        ({"joints": np.zeros(4)}, "frame 0: joints (meta.joint_names order) must be a list of 3 numbers, got 4 values"),
+        (
+            {"joints": np.array([0.0, np.nan, 0.0])},
+            "frame 0: joints (meta.joint_names order)[1] must be a finite number",
+        ),
+        ({"t": float("inf")}, "frame 0: t must be a finite number"),
+        ({"truth_labels": np.full((H, W), 9, np.uint8)}, "truth_labels has code 9"),
+        ({"truth_arms": {"left": {}}}, "truth_arms must be an object with keys ['left', 'right']"),
+    ],
+)
 def test_the_writer_names_a_bad_input(tmp_path, change, message):
     with pytest.raises(ValueError) as error:
         with RecordingWriter(tmp_path / "rec", small_meta()) as writer:
@@ -246,14 +303,17 @@ def test_time_must_not_go_back(tmp_path):
             writer.add(**{**second, "t": 0.0})
 
 
-@pytest.mark.parametrize("field, value, message", [
-    ("width", 0, "width must be a positive integer"),
-    ("fx", -1.0, "fx must be positive"),
-    ("T_camera_base", np.eye(3), "T_camera_base must be a 4x4 matrix"),
-    ("T_camera_base", np.diag([1.0, 1.0, 2.0, 1.0]), "T_camera_base is not a rigid transform"),
-    ("joint_names", ["a", "a", "b"], "joint_names lists ['a'] more than once"),
-    ("robot", "", "robot must be a non-empty string"),
-])
+@pytest.mark.parametrize(
+    "field, value, message",
+    [
+        ("width", 0, "width must be a positive integer"),
+        ("fx", -1.0, "fx must be positive"),
+        ("T_camera_base", np.eye(3), "T_camera_base must be a 4x4 matrix"),
+        ("T_camera_base", np.diag([1.0, 1.0, 2.0, 1.0]), "T_camera_base is not a rigid transform"),
+        ("joint_names", ["a", "a", "b"], "joint_names lists ['a'] more than once"),
+        ("robot", "", "robot must be a non-empty string"),
+    ],
+)
 def test_meta_names_a_bad_field(field, value, message):
     fields = {**small_meta().__dict__, field: value}
     with pytest.raises(ValueError) as error:
@@ -296,47 +356,82 @@ def _drop_last_line(path: Path) -> None:
 
 
 DAMAGE = {
-    "missing depth PNG": (lambda rec: (rec / "depth/000001.png").unlink(),
-                          ["frames.jsonl line 2", "depth/000001.png is missing"]),
-    "truncated depth PNG": (lambda rec: _truncate(rec / "depth/000002.png"),
-                            ["depth/000002.png (frames.jsonl line 3): cannot decode the PNG"]),
-    "bad JSON line": (lambda rec: _edit_line(rec / "frames.jsonl", 2, lambda text: text[:25]),
-                      ["frames.jsonl line 2: not valid JSON"]),
-    "wrong image size": (lambda rec: Image.fromarray(np.zeros((24, 32), np.uint16)).save(rec / "depth/000001.png"),
-                         ["depth/000001.png (frames.jsonl line 2): image is 32x24, meta.json says 64x48"]),
-    "8-bit depth PNG": (lambda rec: Image.fromarray(np.zeros((H, W), np.uint8)).save(rec / "depth/000000.png"),
-                        ["depth/000000.png (frames.jsonl line 1): expected a 16-bit grayscale PNG, got PNG mode L"]),
-    "not a PNG": (lambda rec: (rec / "depth/000000.png").write_bytes(b"this is not an image"),
-                  ["depth/000000.png (frames.jsonl line 1): cannot decode the PNG"]),
-    "wrong joint count": (lambda rec: _edit_json_line(rec / "frames.jsonl", 3, lambda d: {**d, "joints": d["joints"][:2]}),
-                          ["frames.jsonl line 3: joints (meta.json joint_names order) must be a list of 3 numbers, got 2 values"]),
-    "indices out of order": (lambda rec: _edit_json_line(rec / "frames.jsonl", 2, lambda d: {**d, "index": 5}),
-                             ["frames.jsonl line 2: index 5, expected 1"]),
-    "time going back": (lambda rec: _edit_json_line(rec / "frames.jsonl", 3, lambda d: {**d, "t": -1.0}),
-                        ["frames.jsonl line 3: t = -1.0 is before"]),
-    "depth path outside": (lambda rec: _edit_json_line(rec / "frames.jsonl", 1, lambda d: {**d, "depth": "../x.png"}),
-                           ["frames.jsonl line 1: depth must be a path relative to the recording, got '../x.png'"]),
-    "missing key": (lambda rec: _edit_json_line(rec / "frames.jsonl", 2, lambda d: {k: v for k, v in d.items() if k != "t"}),
-                    ["frames.jsonl line 2: missing ['t']"]),
-    "bad meta format": (lambda rec: _edit_meta(rec, format="baxter-guard-recording/2"),
-                        ["meta.json: format is 'baxter-guard-recording/2', expected 'baxter-guard-recording/1'"]),
-    "meta not rigid": (lambda rec: _edit_meta(rec, T_camera_base=(2 * np.eye(4)).tolist()),
-                       ["meta.json: T_camera_base is not a rigid transform"]),
-    "meta field missing": (lambda rec: _edit_meta_drop(rec, "fy"),
-                           ["meta.json: missing ['fy']"]),
+    "missing depth PNG": (
+        lambda rec: (rec / "depth/000001.png").unlink(),
+        ["frames.jsonl line 2", "depth/000001.png is missing"],
+    ),
+    "truncated depth PNG": (
+        lambda rec: _truncate(rec / "depth/000002.png"),
+        ["depth/000002.png (frames.jsonl line 3): cannot decode the PNG"],
+    ),
+    "bad JSON line": (
+        lambda rec: _edit_line(rec / "frames.jsonl", 2, lambda text: text[:25]),
+        ["frames.jsonl line 2: not valid JSON"],
+    ),
+    "wrong image size": (
+        lambda rec: Image.fromarray(np.zeros((24, 32), np.uint16)).save(rec / "depth/000001.png"),
+        ["depth/000001.png (frames.jsonl line 2): image is 32x24, meta.json says 64x48"],
+    ),
+    "8-bit depth PNG": (
+        lambda rec: Image.fromarray(np.zeros((H, W), np.uint8)).save(rec / "depth/000000.png"),
+        ["depth/000000.png (frames.jsonl line 1): expected a 16-bit grayscale PNG, got PNG mode L"],
+    ),
+    "not a PNG": (
+        lambda rec: (rec / "depth/000000.png").write_bytes(b"this is not an image"),
+        ["depth/000000.png (frames.jsonl line 1): cannot decode the PNG"],
+    ),
+    "wrong joint count": (
+        lambda rec: _edit_json_line(rec / "frames.jsonl", 3, lambda d: {**d, "joints": d["joints"][:2]}),
+        ["frames.jsonl line 3: joints (meta.json joint_names order) must be a list of 3 numbers, got 2 values"],
+    ),
+    "indices out of order": (
+        lambda rec: _edit_json_line(rec / "frames.jsonl", 2, lambda d: {**d, "index": 5}),
+        ["frames.jsonl line 2: index 5, expected 1"],
+    ),
+    "time going back": (
+        lambda rec: _edit_json_line(rec / "frames.jsonl", 3, lambda d: {**d, "t": -1.0}),
+        ["frames.jsonl line 3: t = -1.0 is before"],
+    ),
+    "depth path outside": (
+        lambda rec: _edit_json_line(rec / "frames.jsonl", 1, lambda d: {**d, "depth": "../x.png"}),
+        ["frames.jsonl line 1: depth must be a path relative to the recording, got '../x.png'"],
+    ),
+    "missing key": (
+        lambda rec: _edit_json_line(rec / "frames.jsonl", 2, lambda d: {k: v for k, v in d.items() if k != "t"}),
+        ["frames.jsonl line 2: missing ['t']"],
+    ),
+    "bad meta format": (
+        lambda rec: _edit_meta(rec, format="baxter-guard-recording/2"),
+        ["meta.json: format is 'baxter-guard-recording/2', expected 'baxter-guard-recording/1'"],
+    ),
+    "meta not rigid": (
+        lambda rec: _edit_meta(rec, T_camera_base=(2 * np.eye(4)).tolist()),
+        ["meta.json: T_camera_base is not a rigid transform"],
+    ),
+    "meta field missing": (lambda rec: _edit_meta_drop(rec, "fy"), ["meta.json: missing ['fy']"]),
     "meta not JSON": (lambda rec: (rec / "meta.json").write_text("{"), ["meta.json: not valid JSON"]),
     "missing meta.json": (lambda rec: (rec / "meta.json").unlink(), ["meta.json: missing"]),
     "missing frames.jsonl": (lambda rec: (rec / "frames.jsonl").unlink(), ["frames.jsonl: missing"]),
-    "truth line missing": (lambda rec: _drop_last_line(rec / "truth.jsonl"),
-                           ["truth.jsonl: 2 lines for the 3 frames of frames.jsonl"]),
-    "truth index wrong": (lambda rec: _edit_json_line(rec / "truth.jsonl", 2, lambda d: {**d, "index": 0}),
-                          ["truth.jsonl line 2: index 0, expected 1"]),
-    "truth arms bad": (lambda rec: _edit_json_line(rec / "truth.jsonl", 3, lambda d: {**d, "arms": {"left": None, "right": None}}),
-                       ["truth.jsonl line 3: arms.left must be an object"]),
-    "truth label PNG missing": (lambda rec: (rec / "truth/000002.png").unlink(),
-                                ["truth/000002.png (frame 2, frames.jsonl line 3): missing"]),
-    "truth label PNG truncated": (lambda rec: _truncate(rec / "truth/000001.png"),
-                                  ["truth/000001.png (frame 1): cannot decode the PNG"]),
+    "truth line missing": (
+        lambda rec: _drop_last_line(rec / "truth.jsonl"),
+        ["truth.jsonl: 2 lines for the 3 frames of frames.jsonl"],
+    ),
+    "truth index wrong": (
+        lambda rec: _edit_json_line(rec / "truth.jsonl", 2, lambda d: {**d, "index": 0}),
+        ["truth.jsonl line 2: index 0, expected 1"],
+    ),
+    "truth arms bad": (
+        lambda rec: _edit_json_line(rec / "truth.jsonl", 3, lambda d: {**d, "arms": {"left": None, "right": None}}),
+        ["truth.jsonl line 3: arms.left must be an object"],
+    ),
+    "truth label PNG missing": (
+        lambda rec: (rec / "truth/000002.png").unlink(),
+        ["truth/000002.png (frame 2, frames.jsonl line 3): missing"],
+    ),
+    "truth label PNG truncated": (
+        lambda rec: _truncate(rec / "truth/000001.png"),
+        ["truth/000001.png (frame 1): cannot decode the PNG"],
+    ),
 }
 
 

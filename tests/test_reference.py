@@ -10,8 +10,8 @@ from baxter_guard.camera import look_at
 from baxter_guard.config import CameraConfig, GuardConfig
 from baxter_guard.reference import (
     ReferencePipeline,
-    collision_pair,
     cloud_from_depth,
+    collision_pair,
     distance_to_segments,
     filter_collision,
     kmeans_continuous,
@@ -38,9 +38,11 @@ def on_x(*xs: float) -> np.ndarray:
 def test_cloud_from_depth_is_eq_1_in_raster_order_without_invalid_readings():
     camera = CameraConfig(width=4, height=3, fx=2.0, fy=4.0, cx=1.5, cy=1.0, min_depth_m=0.5, max_depth_m=4.0)
     depth = np.array(
-        [[1000, 0, 400, 5000],  # 0 = no reading, 0.4 m < min, 5 m > max
-         [0, 500, 0, 0],  # exactly min_depth: valid
-         [0, 0, 0, 4000]],  # exactly max_depth: valid
+        [
+            [1000, 0, 400, 5000],  # 0 = no reading, 0.4 m < min, 5 m > max
+            [0, 500, 0, 0],  # exactly min_depth: valid
+            [0, 0, 0, 4000],
+        ],  # exactly max_depth: valid
         dtype=np.uint16,
     )
     points, pixels = cloud_from_depth(depth, camera)
@@ -336,7 +338,15 @@ def test_proposed_method_labels_the_scene_and_finds_the_collision_pair(pipeline,
     np.testing.assert_allclose(left.p_robot_camera, to_camera(ROBOT + [0, 0, 0.1 * RHO]), atol=0.003)
     np.testing.assert_allclose(left.p_obstacle_camera, to_camera(OBSTACLE - [0, 0, RHO]), atol=0.01)
     assert result.arms["right"].distance is None and result.arms["right"].obstacle_points == 0
-    assert set(result.timings_ms) == {"skeleton", "roi", "superpixels", "self_identification", "obstacles", "collision", "total"}
+    assert set(result.timings_ms) == {
+        "skeleton",
+        "roi",
+        "superpixels",
+        "self_identification",
+        "obstacles",
+        "collision",
+        "total",
+    }
 
 
 def test_sphere_radii_and_collision_filter_over_frames_and_reset(pipeline, test_robot):
@@ -349,11 +359,15 @@ def test_sphere_radii_and_collision_filter_over_frames_and_reset(pipeline, test_
         left = result.arms["left"]
         raws.append(left.p_obstacle_raw_camera)
         assert result.sphere_radii[X24] == pytest.approx((1 - 0.9 ** (frame + 1)) * RHO, abs=3e-4)
-        assert left.distance_raw == pytest.approx(expected_distance(OBSTACLE + [0, 0, lift], result, spheres), abs=0.005)
+        assert left.distance_raw == pytest.approx(
+            expected_distance(OBSTACLE + [0, 0, lift], result, spheres), abs=0.005
+        )
         if frame == 1:
             np.testing.assert_allclose(left.p_obstacle_camera, 0.7 * raws[0] + 0.3 * raws[1], atol=1e-12)
         if frame == 2:
-            np.testing.assert_allclose(left.p_obstacle_camera, 0.7 * (0.7 * raws[0] + 0.3 * raws[1]) + 0.3 * raws[2], atol=1e-12)
+            np.testing.assert_allclose(
+                left.p_obstacle_camera, 0.7 * (0.7 * raws[0] + 0.3 * raws[1]) + 0.3 * raws[2], atol=1e-12
+            )
         # The filtered distance is p*_co's against the same spheres.
         x, r = result.sphere_centres_camera[spheres], result.sphere_radii[spheres]
         assert left.distance == pytest.approx(np.min(np.linalg.norm(x - left.p_obstacle_camera, axis=1) - r), abs=1e-12)

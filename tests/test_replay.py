@@ -17,7 +17,6 @@ from baxter_guard.outputs import MANIFEST_FILE
 from baxter_guard.recording import Recording, RecordingError, read_png
 from baxter_guard.replay import METHODS, iter_results, method_config, recording_guard, replay
 from baxter_guard.result import ARMS, LABEL_OBSTACLE
-
 from conftest import URDF_DIR
 from scenes import T_CAMERA_BASE
 from test_cli import run
@@ -64,8 +63,15 @@ def test_results_have_the_documented_keys(replayed):
     assert [line["t"] for line in lines] == [i / 30 for i in range(len(GAPS))]
     for line in lines:
         assert set(line) == {"index", "t", "timings_ms", "arms"}
-        assert set(line["timings_ms"]) == {"skeleton", "roi", "superpixels", "self_identification", "obstacles",
-                                           "collision", "total"}
+        assert set(line["timings_ms"]) == {
+            "skeleton",
+            "roi",
+            "superpixels",
+            "self_identification",
+            "obstacles",
+            "collision",
+            "total",
+        }
         assert set(line["arms"]) == set(ARMS)
         for arm in line["arms"].values():
             assert set(arm) == {"distance", "distance_raw", "closing_speed_mps", "p_robot", "p_obstacle"}
@@ -82,8 +88,11 @@ def test_distances_equal_those_of_guard_step(replayed, direct):
             assert line["arms"][name]["distance_raw"] == expected.arms[name].distance_raw
     # The scene is a meaningful one: the hand is found near the left arm, never near the right one.
     assert all(line["arms"]["left"]["distance"] is not None for line in lines)
-    assert all(line["arms"]["right"] == dict.fromkeys(("distance", "distance_raw", "closing_speed_mps", "p_robot", "p_obstacle"))
-               for line in lines)
+    assert all(
+        line["arms"]["right"]
+        == dict.fromkeys(("distance", "distance_raw", "closing_speed_mps", "p_robot", "p_obstacle"))
+        for line in lines
+    )
     raw = [line["arms"]["left"]["distance_raw"] for line in lines]
     assert raw == sorted(raw, reverse=True)  # the hand approaches
 
@@ -129,8 +138,12 @@ def test_method_config():
     default = CONFIG.model_dump()
     for name in (m for m in METHODS if m.startswith("guard-")):
         changed = method_config(CONFIG, name).model_dump()
-        switched = [(section, key) for section in default for key in default[section]
-                    if default[section][key] != changed[section][key]]
+        switched = [
+            (section, key)
+            for section in default
+            for key in default[section]
+            if default[section][key] != changed[section][key]
+        ]
         assert len(switched) == 1, name
         section, key = switched[0]
         if (section, key) == ("superpixels", "seed_iterations"):
@@ -174,7 +187,9 @@ def test_a_recording_lacking_a_robot_joint_is_refused(tmp_path, test_robot, fram
 
 
 def test_the_recorded_robot_must_be_the_configured_one(tmp_path, recording_dir):
-    with pytest.raises(RecordingError, match="recorded robot is 'test_dual_arm' but the configuration's robot is 'baxter'"):
+    with pytest.raises(
+        RecordingError, match="recorded robot is 'test_dual_arm' but the configuration's robot is 'baxter'"
+    ):
         replay(recording_dir, tmp_path / "out", GuardConfig())
     assert not (tmp_path / "out").exists()
 
@@ -252,8 +267,9 @@ def test_cli_replay_writes_results_and_labels(tmp_path, recording_dir, guard_tom
 
 
 def test_cli_replay_previous_large(tmp_path, recording_dir, guard_toml):
-    result = run("replay", str(recording_dir), "-o", str(tmp_path / "out"), "--method", "previous-large",
-                 "-c", str(guard_toml))
+    result = run(
+        "replay", str(recording_dir), "-o", str(tmp_path / "out"), "--method", "previous-large", "-c", str(guard_toml)
+    )
     assert result.returncode == 0, result.stderr
     written = config_from_dict(tomllib.loads((tmp_path / "out" / "config.toml").read_text()))
     assert (written.method.name, written.roi.radius_m) == ("previous", 0.8)

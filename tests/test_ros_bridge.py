@@ -21,8 +21,16 @@ from visualization_msgs.msg import Marker
 
 from baxter_guard.config import CameraConfig
 from baxter_guard.result import LABEL_OBSTACLE, LABEL_ROBOT, ArmResult, FrameResult
-from baxter_guard.ros import (DepthImageError, JointCommand, JointHistory, JointStateError, RosBridge, depth_from_image,
-                              init_node, master_online)
+from baxter_guard.ros import (
+    DepthImageError,
+    JointCommand,
+    JointHistory,
+    JointStateError,
+    RosBridge,
+    depth_from_image,
+    init_node,
+    master_online,
+)
 from baxter_guard.ros.joint_command import JOINT_COMMAND_MD5
 
 # rospy's own threads still call the deprecated Condition.notifyAll.
@@ -55,11 +63,18 @@ def ros_env(tmp_path_factory):
     """A ROS master of its own on a free port; the ROS variables point this process at it."""
     home = tmp_path_factory.mktemp("ros_home")
     port = free_port()
-    env = {"ROS_MASTER_URI": f"http://127.0.0.1:{port}", "ROS_IP": "127.0.0.1", "ROS_HOSTNAME": "localhost",
-           "ROS_HOME": str(home), "ROS_LOG_DIR": str(home / "log")}
+    env = {
+        "ROS_MASTER_URI": f"http://127.0.0.1:{port}",
+        "ROS_IP": "127.0.0.1",
+        "ROS_HOSTNAME": "localhost",
+        "ROS_HOME": str(home),
+        "ROS_LOG_DIR": str(home / "log"),
+    }
     saved = {k: os.environ.get(k) for k in env}
     os.environ.update(env)
-    master = subprocess.Popen(["rosmaster", "--core", "-p", str(port)], stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    master = subprocess.Popen(
+        ["rosmaster", "--core", "-p", str(port)], stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL
+    )
     try:
         assert wait_until(lambda: rosgraph.is_master_online(f"http://127.0.0.1:{port}"), 15), "rosmaster did not start"
         yield dict(os.environ)
@@ -75,8 +90,14 @@ def ros_env(tmp_path_factory):
 
 class Peer:
     def __init__(self, env):
-        self.process = subprocess.Popen([sys.executable, str(PEER)], stdin=subprocess.PIPE, stdout=subprocess.PIPE,
-                                        stderr=subprocess.DEVNULL, env=env, text=True)
+        self.process = subprocess.Popen(
+            [sys.executable, str(PEER)],
+            stdin=subprocess.PIPE,
+            stdout=subprocess.PIPE,
+            stderr=subprocess.DEVNULL,
+            env=env,
+            text=True,
+        )
 
     def __call__(self, op: str, topic: str, **fields) -> dict:
         self.process.stdin.write(json.dumps({"op": op, "topic": topic, **fields}) + "\n")
@@ -99,8 +120,15 @@ class Peer:
 @pytest.fixture(scope="module")
 def bridge(ros_env):
     init_node("baxter_guard_test")
-    b = RosBridge(JOINTS, CAMERA, depth_topic=DEPTH_TOPIC, ignored_joints=("torso_t0",), command=True,
-                  arm_joints=ARM_JOINTS, reject_log_interval_s=0.0)
+    b = RosBridge(
+        JOINTS,
+        CAMERA,
+        depth_topic=DEPTH_TOPIC,
+        ignored_joints=("torso_t0",),
+        command=True,
+        arm_joints=ARM_JOINTS,
+        reject_log_interval_s=0.0,
+    )
     yield b
     b.close()
     rospy.signal_shutdown("bridge tests done")
@@ -121,8 +149,15 @@ def send_joints(peer, stamp: float, names, positions):
 
 def image_fields(stamp: float, array: np.ndarray, encoding: str) -> dict:
     height, width = array.shape
-    return {"stamp": stamp, "encoding": encoding, "width": width, "height": height, "is_bigendian": 0,
-            "step": width * array.itemsize, "data_b64": base64.b64encode(array.tobytes()).decode()}
+    return {
+        "stamp": stamp,
+        "encoding": encoding,
+        "width": width,
+        "height": height,
+        "is_bigendian": 0,
+        "step": width * array.itemsize,
+        "data_b64": base64.b64encode(array.tobytes()).decode(),
+    }
 
 
 def has_stamp(bridge, stamp: float) -> bool:
@@ -237,17 +272,32 @@ def frame_result() -> tuple[FrameResult, np.ndarray]:
     depth = np.full((6, 8), 2000, np.uint16)
     depth[4, 6] = 1500
     arms = {
-        "left": ArmResult(distance=0.12, distance_raw=0.1, p_robot_camera=np.array([0.0, 0.0, 2.0]),
-                          p_obstacle_camera=np.array([0.1, 0.0, 2.0]), sphere=0, obstacle_points=2),
+        "left": ArmResult(
+            distance=0.12,
+            distance_raw=0.1,
+            p_robot_camera=np.array([0.0, 0.0, 2.0]),
+            p_obstacle_camera=np.array([0.1, 0.0, 2.0]),
+            sphere=0,
+            obstacle_points=2,
+        ),
         "right": ArmResult(),
     }
     result = FrameResult(
-        index=0, t=50.0, labels=labels, superpixel_means_camera=np.zeros((2, 3)),
-        superpixel_labels=np.zeros(2, np.int8), superpixel_sizes=np.zeros(2, np.int64),
+        index=0,
+        t=50.0,
+        labels=labels,
+        superpixel_means_camera=np.zeros((2, 3)),
+        superpixel_labels=np.zeros(2, np.int8),
+        superpixel_sizes=np.zeros(2, np.int64),
         superpixel_obstacle_arms=np.zeros(2, np.uint8),
         sphere_centres_camera=np.array([[0.0, 0.0, 2.0], [0.1, 0.2, 2.1], [0.3, 0.0, 1.9]]),
-        sphere_radii=np.array([0.1, 0.0, 0.2]), sphere_counts=np.array([30, 0, 25]), arms=arms,
-        valid_points=48, roi_points=3, robot_points=1)
+        sphere_radii=np.array([0.1, 0.0, 0.2]),
+        sphere_counts=np.array([30, 0, 25]),
+        arms=arms,
+        valid_points=48,
+        roi_points=3,
+        robot_points=1,
+    )
     return result, depth
 
 
@@ -259,12 +309,14 @@ def in_base(p_camera) -> np.ndarray:
 
 
 def test_results_arrive_at_a_subscriber(bridge, peer):
-    topics = {"/baxter_guard/markers": "visualization_msgs/MarkerArray",
-              "/baxter_guard/obstacles": "sensor_msgs/PointCloud2",
-              "/baxter_guard/left/distance": "std_msgs/Float64",
-              "/baxter_guard/right/distance": "std_msgs/Float64",
-              "/baxter_guard/left/p_obstacle": "geometry_msgs/PointStamped",
-              "/baxter_guard/stale": "std_msgs/Bool"}
+    topics = {
+        "/baxter_guard/markers": "visualization_msgs/MarkerArray",
+        "/baxter_guard/obstacles": "sensor_msgs/PointCloud2",
+        "/baxter_guard/left/distance": "std_msgs/Float64",
+        "/baxter_guard/right/distance": "std_msgs/Float64",
+        "/baxter_guard/left/p_obstacle": "geometry_msgs/PointStamped",
+        "/baxter_guard/stale": "std_msgs/Bool",
+    }
     for topic, type_name in topics.items():
         peer("subscribe", topic, type=type_name)
     result, depth = frame_result()
@@ -286,8 +338,10 @@ def test_results_arrive_at_a_subscriber(bridge, peer):
 
     cloud = peer.received("/baxter_guard/obstacles")[0]
     assert cloud["header"]["stamp"] == pytest.approx(50.0) and cloud["width"] == 2
-    expected = [in_base([(2 - 3.5) * 2.0 / 10, (1 - 2.5) * 2.0 / 10, 2.0]),
-                in_base([(6 - 3.5) * 1.5 / 10, (4 - 2.5) * 1.5 / 10, 1.5])]
+    expected = [
+        in_base([(2 - 3.5) * 2.0 / 10, (1 - 2.5) * 2.0 / 10, 2.0]),
+        in_base([(6 - 3.5) * 1.5 / 10, (4 - 2.5) * 1.5 / 10, 1.5]),
+    ]
     np.testing.assert_allclose(cloud["points"], expected, atol=1e-6)
 
     assert peer.received("/baxter_guard/left/distance")[0]["data"] == pytest.approx(0.12)
@@ -305,7 +359,11 @@ def test_joint_commands_arrive_in_velocity_mode(bridge, peer):
     assert command == {"mode": 2, "command": [0.25, -0.5], "names": ARM_JOINTS["left"]}
     assert bridge.stop_all()
     for arm, names in ARM_JOINTS.items():
-        assert peer.received(f"/robot/limb/{arm}/joint_command")[0] == {"mode": 2, "command": [0.0, 0.0], "names": names}
+        assert peer.received(f"/robot/limb/{arm}/joint_command")[0] == {
+            "mode": 2,
+            "command": [0.0, 0.0],
+            "names": names,
+        }
     with pytest.raises(ValueError, match=r"shape \(2,\)"):
         bridge.command("left", ARM_JOINTS["left"], [0.1])
     with pytest.raises(ValueError, match="unknown arm 'middle'"):

@@ -25,13 +25,27 @@ from baxter_guard.sim.scenes import build_scene, passing_path
 from baxter_guard.sim.simulate import SCENE_FILE, simulate
 from baxter_guard.sim.truth import frame_truth
 from baxter_guard.sim.world import LEFT, RIGHT, World
-
 from triangle_distance import point_mesh_distance
 
-NEW_SCENES = ["two_hands", "thin_pole", "thrown_ball", "box_carried_past", "arm_toward_obstacle",
-              "hand_near_held_object", "camera_beside", "calibration_error"]
-SEEDED_SCENES = ["hand_approach_forearm", "hand_near_elbow", "hand_passing", "sleeve_left_arm",
-                 "box_in_gripper_hand_left", "arm_moving_obstacle_static", "hand_occluding"] + NEW_SCENES
+NEW_SCENES = [
+    "two_hands",
+    "thin_pole",
+    "thrown_ball",
+    "box_carried_past",
+    "arm_toward_obstacle",
+    "hand_near_held_object",
+    "camera_beside",
+    "calibration_error",
+]
+SEEDED_SCENES = [
+    "hand_approach_forearm",
+    "hand_near_elbow",
+    "hand_passing",
+    "sleeve_left_arm",
+    "box_in_gripper_hand_left",
+    "arm_moving_obstacle_static",
+    "hand_occluding",
+] + NEW_SCENES
 ROI_M = 0.4  # the region of interest around the arm skeleton
 
 
@@ -46,7 +60,9 @@ def scenes(world):
 
 
 def arm_mesh(world: World, q: np.ndarray, arm: int) -> trimesh.Trimesh:
-    return trimesh.util.concatenate([b.mesh_base for b in world.meshes.bodies(q) if b.kind == LABEL_ROBOT and b.arm == arm])
+    return trimesh.util.concatenate(
+        [b.mesh_base for b in world.meshes.bodies(q) if b.kind == LABEL_ROBOT and b.arm == arm]
+    )
 
 
 def brute_distance(points_base: np.ndarray, mesh: trimesh.Trimesh, candidates: int = 20) -> float:
@@ -64,8 +80,10 @@ def box_gap(mesh: trimesh.Trimesh, T_base_box: np.ndarray, extents_m) -> float:
     local = (mesh.vertices - T_base_box[:3, 3]) @ T_base_box[:3, :3]
     vertex_gap = np.linalg.norm(np.maximum(np.abs(local) - half, 0.0), axis=1).min()
     corners = np.array([[sx, sy, sz] for sx in (-1, 1) for sy in (-1, 1) for sz in (-1, 1)]) * half
-    edges = [(a, b) for i, a in enumerate(corners) for b in corners[i + 1:] if np.count_nonzero(a != b) == 1]
-    samples = np.vstack([a + np.linspace(0, 1, int(np.linalg.norm(b - a) / 1e-3) + 1)[:, None] * (b - a) for a, b in edges])
+    edges = [(a, b) for i, a in enumerate(corners) for b in corners[i + 1 :] if np.count_nonzero(a != b) == 1]
+    samples = np.vstack(
+        [a + np.linspace(0, 1, int(np.linalg.norm(b - a) / 1e-3) + 1)[:, None] * (b - a) for a, b in edges]
+    )
     samples_base = samples @ T_base_box[:3, :3].T + T_base_box[:3, 3]
     return min(vertex_gap, brute_distance(samples_base, mesh))
 
@@ -77,8 +95,9 @@ def prop(state, name: str):
 def ideal_frame(world: World, scene, phase: float):
     state = scene.state(phase)
     bodies = world.meshes.bodies(state.q) + state.props
-    depth, hits = KinectModel.ideal().render(PreparedScene(bodies, scene.T_camera_base_true), GuardConfig().camera,
-                                             np.random.default_rng(0))
+    depth, hits = KinectModel.ideal().render(
+        PreparedScene(bodies, scene.T_camera_base_true), GuardConfig().camera, np.random.default_rng(0)
+    )
     labels, arms = frame_truth(world.surfaces, hits, bodies, depth, scene.T_camera_base_true)
     return state, bodies, hits, labels, arms
 
@@ -90,8 +109,12 @@ def test_two_hands_stop_at_their_gaps(scenes, world):
     for arm, side in ((LEFT, "left"), (RIGHT, "right")):
         mesh = arm_mesh(world, end.q, arm)
         palm_end = prop(end, f"{side}_hand_palm").T_base_body[:3, 3]
-        assert point_mesh_distance(palm_end, mesh.vertices, mesh.faces)[0] - PALM_RADIUS_M == pytest.approx(scene.gaps_m[arm], abs=1e-5)
-        assert world.palm_gap(prop(start, f"{side}_hand_palm").T_base_body[:3, 3], arm, start.q) > scene.gaps_m[arm] + 0.25
+        assert point_mesh_distance(palm_end, mesh.vertices, mesh.faces)[0] - PALM_RADIUS_M == pytest.approx(
+            scene.gaps_m[arm], abs=1e-5
+        )
+        assert (
+            world.palm_gap(prop(start, f"{side}_hand_palm").T_base_body[:3, 3], arm, start.q) > scene.gaps_m[arm] + 0.25
+        )
         assert world.palm_gap(palm_end, RIGHT if arm == LEFT else LEFT, end.q) > 0.5  # each hand at its own arm
 
 
@@ -121,6 +144,7 @@ def test_thrown_ball_flies_at_4_mps_and_passes_at_5_cm(scenes, world):
     nearest = scene.state(phases[scene.nearest_frame])
     centre = prop(nearest, "ball").T_base_body[:3, 3]
     assert point_mesh_distance(centre, mesh.vertices, mesh.faces)[0] - 0.035 == pytest.approx(0.05, abs=1e-5)
+
     def speed(t: float) -> float:
         return np.linalg.norm(scene.path.centre_base(t + 1e-6) - scene.path.centre_base(t - 1e-6)) / 2e-6
 
@@ -145,8 +169,10 @@ def test_box_carried_past_comes_to_10_cm(scenes, world):
         body = scene.box_body(scene.path.palm_base(s))
         return min(world.prop_gap([body], arm, scene.q_ready) for arm in (LEFT, RIGHT))
 
-    nearest = min((minimize_scalar(gap, bounds=b, method="bounded", options={"xatol": 1e-5}) for b in ((0, 0.5), (0.5, 1))),
-                  key=lambda r: r.fun)
+    nearest = min(
+        (minimize_scalar(gap, bounds=b, method="bounded", options={"xatol": 1e-5}) for b in ((0, 0.5), (0.5, 1))),
+        key=lambda r: r.fun,
+    )
     assert nearest.fun == pytest.approx(0.10, abs=1e-5)
     assert min(gap(s) for s in np.linspace(0, 1, 21)) >= 0.10 - 1e-9
     T = scene.box_body(scene.path.palm_base(nearest.x)).T_base_body
@@ -184,18 +210,28 @@ def test_hand_comes_to_5_cm_of_the_held_can(scenes, world):
     assert world.prop_gap([b for b in end.props if b.name.startswith("hand")], RIGHT, end.q) > 0.02
 
 
-@pytest.mark.parametrize("name, phase, arm, least_pixels", [
-    ("two_hands", 1.0, RIGHT, 300), ("thin_pole", 1.0, LEFT, 300), ("thrown_ball", None, LEFT, 50),
-    ("box_carried_past", None, LEFT, 3000), ("arm_toward_obstacle", 1.0, LEFT, 1000),
-    ("hand_near_held_object", 1.0, RIGHT, 300), ("camera_beside", 1.0, LEFT, 300), ("calibration_error", 1.0, LEFT, 300),
-])
+@pytest.mark.parametrize(
+    "name, phase, arm, least_pixels",
+    [
+        ("two_hands", 1.0, RIGHT, 300),
+        ("thin_pole", 1.0, LEFT, 300),
+        ("thrown_ball", None, LEFT, 50),
+        ("box_carried_past", None, LEFT, 3000),
+        ("arm_toward_obstacle", 1.0, LEFT, 1000),
+        ("hand_near_held_object", 1.0, RIGHT, 300),
+        ("camera_beside", 1.0, LEFT, 300),
+        ("calibration_error", 1.0, LEFT, 300),
+    ],
+)
 def test_obstacle_in_view_at_the_nearest_approach(scenes, world, name, phase, arm, least_pixels):
     scene = scenes[name]
     if name == "thrown_ball":
         phase = scene.nearest_frame / (scene.default_frames - 1)
     if name == "box_carried_past":  # the box passes the left arm in the first half of its pass
-        phase = min(np.linspace(0.25, 0.55, 13),
-                    key=lambda p: world.prop_gap([prop(scene.state(p), "carried_box")], LEFT, scene.q_ready))
+        phase = min(
+            np.linspace(0.25, 0.55, 13),
+            key=lambda p: world.prop_gap([prop(scene.state(p), "carried_box")], LEFT, scene.q_ready),
+        )
     frame = scene.render(scene.state(phase), GuardConfig().camera, KinectModel.ideal(), np.random.default_rng(0))
     assert np.count_nonzero(frame.truth_labels == LABEL_OBSTACLE) >= least_pixels
     truth = frame.truth_arms["left" if arm == LEFT else "right"]
@@ -286,13 +322,17 @@ def test_nominal_builds_are_unchanged(world):
 @pytest.mark.parametrize("seed", [1, 2, 3])
 def test_seeded_scenes_keep_their_character(world, seed):
     passing = build_scene("hand_passing", world, np.random.default_rng(seed))
-    gaps = [world.palm_gap(prop(passing.state(p), "hand_palm").T_base_body[:3, 3], LEFT, passing.q_ready)
-            for p in np.linspace(0, 1, 41)]
+    gaps = [
+        world.palm_gap(prop(passing.state(p), "hand_palm").T_base_body[:3, 3], LEFT, passing.q_ready)
+        for p in np.linspace(0, 1, 41)
+    ]
     assert min(gaps) >= 0.45 - 1e-3
     sleeve = build_scene("sleeve_left_arm", world, np.random.default_rng(seed))
     assert all(b.kind != LABEL_OBSTACLE for p in (0.0, 0.3, 0.7) for b in sleeve.state(p).props)
     approach = build_scene("hand_approach_forearm", world, np.random.default_rng(seed))
     end = approach.state(1.0)
     assert 0.05 <= approach.gap_m <= 0.10
-    assert world.palm_gap(prop(end, "hand_palm").T_base_body[:3, 3], LEFT, end.q) == pytest.approx(approach.gap_m, abs=1e-3)
+    assert world.palm_gap(prop(end, "hand_palm").T_base_body[:3, 3], LEFT, end.q) == pytest.approx(
+        approach.gap_m, abs=1e-3
+    )
     assert 0.3 <= approach.motion[0] and approach.motion[1] <= 0.9

@@ -42,7 +42,9 @@ def wall(z: float) -> trimesh.Trimesh:
 
 
 def sphere() -> trimesh.Trimesh:
-    return trimesh.creation.icosphere(subdivisions=SPHERE_SUBDIVISIONS, radius=SPHERE_RADIUS).apply_translation(SPHERE_CENTRE)
+    return trimesh.creation.icosphere(subdivisions=SPHERE_SUBDIVISIONS, radius=SPHERE_RADIUS).apply_translation(
+        SPHERE_CENTRE
+    )
 
 
 def faceting_error(mesh: trimesh.Trimesh, centre: np.ndarray, radius: float) -> float:
@@ -50,7 +52,9 @@ def faceting_error(mesh: trimesh.Trimesh, centre: np.ndarray, radius: float) -> 
     return radius - float(np.min(np.abs(np.einsum("ij,ij->i", mesh.face_normals, mesh.triangles[:, 0] - centre))))
 
 
-def _brute_force_first_hits(triangles: np.ndarray, origins: np.ndarray, directions: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+def _brute_force_first_hits(
+    triangles: np.ndarray, origins: np.ndarray, directions: np.ndarray
+) -> tuple[np.ndarray, np.ndarray]:
     """Möller–Trumbore of every ray o + t·d (N, 3) against every triangle (F, 3, 3): (t, triangle)
     of each ray's nearest hit with t > 0, (inf, −1) where there is none."""
     origins = np.broadcast_to(origins, directions.shape)
@@ -58,7 +62,7 @@ def _brute_force_first_hits(triangles: np.ndarray, origins: np.ndarray, directio
     t_first, first = np.full(len(directions), np.inf), np.full(len(directions), -1)
     chunk = max(1, 2_000_000 // len(triangles))
     for start in range(0, len(directions), chunk):
-        o, d = origins[start:start + chunk, None, :], directions[start:start + chunk, None, :]
+        o, d = origins[start : start + chunk, None, :], directions[start : start + chunk, None, :]
         p = np.cross(d, e2)
         det = np.einsum("nfj,fj->nf", p, e1)
         s = o - v0
@@ -70,8 +74,8 @@ def _brute_force_first_hits(triangles: np.ndarray, origins: np.ndarray, directio
             ok = (np.abs(det) > 1e-15) & (a >= 0) & (b >= 0) & (a + b <= 1) & (t > 0)
         t = np.where(ok, t, np.inf)
         i = np.argmin(t, axis=1)
-        t_first[start:start + chunk] = t[np.arange(len(i)), i]
-        first[start:start + chunk] = np.where(np.isfinite(t_first[start:start + chunk]), i, -1)
+        t_first[start : start + chunk] = t[np.arange(len(i)), i]
+        first[start : start + chunk] = np.where(np.isfinite(t_first[start : start + chunk]), i, -1)
     return t_first, first
 
 
@@ -94,8 +98,12 @@ def _pixel_rays(camera: CameraConfig, offsets: np.ndarray | None = None) -> np.n
 def wall_and_sphere():
     bodies = [Body("wall", LABEL_OTHER, in_base(wall(2.0))), Body("ball", LABEL_OBSTACLE, in_base(sphere()))]
     hits = cast(bodies, KINECT, T_CAMERA_BASE)
-    truth = an.render(an.AnalyticScene(obstacles=[an.Sphere(SPHERE_CENTRE, SPHERE_RADIUS)],
-                                       background=an.Plane([0, 0, 2.0], [0, 0, 1.0])), KINECT)
+    truth = an.render(
+        an.AnalyticScene(
+            obstacles=[an.Sphere(SPHERE_CENTRE, SPHERE_RADIUS)], background=an.Plane([0, 0, 2.0], [0, 0, 1.0])
+        ),
+        KINECT,
+    )
     return hits, truth
 
 
@@ -137,7 +145,9 @@ def test_ideal_kinect_depth_matches_closed_form(wall_and_sphere):
     bodies = [Body("wall", LABEL_OTHER, in_base(wall(2.0))), Body("ball", LABEL_OBSTACLE, in_base(sphere()))]
     depth, hits = KinectModel.ideal().render(PreparedScene(bodies, T_CAMERA_BASE), KINECT, np.random.default_rng(0))
     np.testing.assert_array_equal(depth, np.rint(hits.depth_m * 1000.0).astype(np.uint16))
-    same = ((hits.body == 1) & (truth.kind == an.KIND_OBSTACLE)) | ((hits.body == 0) & (truth.kind == an.KIND_BACKGROUND))
+    same = ((hits.body == 1) & (truth.kind == an.KIND_OBSTACLE)) | (
+        (hits.body == 0) & (truth.kind == an.KIND_BACKGROUND)
+    )
     # Off the sphere's rim (where faceting error/cos θ grows past 1 mm) the image is exact to
     # the millimetre rounding: depths differ by at most one unit, the exact z by < 0.5 mm.
     rim = hits.incidence_rad > np.deg2rad(80)
@@ -150,7 +160,9 @@ def test_ideal_kinect_depth_matches_closed_form(wall_and_sphere):
 def test_pixel_offsets_move_the_ray():
     """A plane z = 2 + 0.5·x: through pixel u + du the depth is 2 / (1 − 0.5·(u + du − cx)/fx)."""
     camera = CameraConfig(width=40, height=30, cx=19.5, cy=14.5)
-    plane = trimesh.Trimesh(vertices=[[-5, -5, -0.5], [5, -5, 4.5], [5, 5, 4.5], [-5, 5, -0.5]], faces=[[0, 1, 2], [0, 2, 3]])
+    plane = trimesh.Trimesh(
+        vertices=[[-5, -5, -0.5], [5, -5, 4.5], [5, 5, 4.5], [-5, 5, -0.5]], faces=[[0, 1, 2], [0, 2, 3]]
+    )
     rng = np.random.default_rng(3)
     offsets = rng.uniform(-0.5, 0.5, (camera.height, camera.width, 2))
     hits = cast([Body("plane", LABEL_OTHER, in_base(plane))], camera, T_CAMERA_BASE, offsets)
@@ -159,7 +171,10 @@ def test_pixel_offsets_move_the_ray():
     v = np.arange(camera.height)[:, None] + offsets[..., 1]
     ray = np.stack([(u - camera.cx) / camera.fx, (v - camera.cy) / camera.fy, np.ones_like(u)], axis=-1)
     normal = np.array([-0.5, 0.0, 1.0]) / np.sqrt(1.25)
-    np.testing.assert_allclose(hits.incidence_rad, np.arccos(np.abs(ray @ normal) / np.linalg.norm(ray, axis=-1)), atol=1e-9)
+    np.testing.assert_allclose(
+        hits.incidence_rad, np.arccos(np.abs(ray @ normal) / np.linalg.norm(ray, axis=-1)), atol=1e-9
+    )
+
 
 def test_first_hit_distances():
     scene = PreparedScene([Body("wall", LABEL_OTHER, in_base(wall(2.0)))], T_CAMERA_BASE)
@@ -202,12 +217,16 @@ def test_a_posed_body_renders_like_its_mesh_moved_to_the_base():
     box_local = trimesh.creation.box(extents=[0.3, 0.1, 0.2])
     T_base_ball = T_BASE_CAMERA @ random_pose(rng, [0.1, 0.0, 1.2])
     T_base_box = T_BASE_CAMERA @ random_pose(rng, [-0.15, 0.1, 1.0])
-    posed = [Body("wall", LABEL_OTHER, wall(2.0), T_base_body=T_BASE_CAMERA),
-             Body("ball", LABEL_OBSTACLE, ball_local, T_base_body=T_base_ball),
-             Body("box", LABEL_OBSTACLE, box_local, T_base_body=T_base_box)]
+    posed = [
+        Body("wall", LABEL_OTHER, wall(2.0), T_base_body=T_BASE_CAMERA),
+        Body("ball", LABEL_OBSTACLE, ball_local, T_base_body=T_base_ball),
+        Body("box", LABEL_OBSTACLE, box_local, T_base_body=T_base_box),
+    ]
     baked = [Body(b.name, b.kind, b.mesh_base) for b in posed]
     assert baked[1].mesh_base is baked[1].mesh  # at the identity pose the base-frame mesh is the mesh
-    np.testing.assert_allclose(posed[1].mesh_base.vertices, ball_local.vertices @ T_base_ball[:3, :3].T + T_base_ball[:3, 3], atol=1e-12)
+    np.testing.assert_allclose(
+        posed[1].mesh_base.vertices, ball_local.vertices @ T_base_ball[:3, :3].T + T_base_ball[:3, 3], atol=1e-12
+    )
     offsets = rng.uniform(-0.5, 0.5, (KINECT.height, KINECT.width, 2))
     for pixel_offsets in (None, offsets):
         a = cast(posed, KINECT, T_CAMERA_BASE, pixel_offsets)
@@ -229,15 +248,40 @@ def boxes_around_the_view() -> list[Body]:
     """Bodies (camera frame = base frame) in every position a pixel window of WIDE handles."""
     rng = np.random.default_rng(5)
     return [
-        Body("centre", LABEL_OBSTACLE, trimesh.creation.box(extents=[0.4, 0.3, 0.2]), T_base_body=random_pose(rng, [0.0, 0.0, 1.5])),
+        Body(
+            "centre",
+            LABEL_OBSTACLE,
+            trimesh.creation.box(extents=[0.4, 0.3, 0.2]),
+            T_base_body=random_pose(rng, [0.0, 0.0, 1.5]),
+        ),
         # Just off the left border: x ≤ −0.6435 at z ≤ 1.01 projects to u ≤ −0.36, so only rays
         # moved left reach it.
-        Body("left", LABEL_OBSTACLE, trimesh.creation.box(extents=[0.2, 0.2, 0.02]), T_base_body=translation([-0.7435, 0.0, 1.0])),
+        Body(
+            "left",
+            LABEL_OBSTACLE,
+            trimesh.creation.box(extents=[0.2, 0.2, 0.02]),
+            T_base_body=translation([-0.7435, 0.0, 1.0]),
+        ),
         # Across the camera plane, to the right (z from −1 to 1): its projection is unbounded.
-        Body("across", LABEL_OBSTACLE, trimesh.creation.box(extents=[0.2, 0.2, 2.0]), T_base_body=translation([0.45, -0.1, 0.0])),
-        Body("behind", LABEL_OBSTACLE, trimesh.creation.box(extents=[1.0, 1.0, 1.0]), T_base_body=random_pose(rng, [0.0, 0.0, -2.0])),
+        Body(
+            "across",
+            LABEL_OBSTACLE,
+            trimesh.creation.box(extents=[0.2, 0.2, 2.0]),
+            T_base_body=translation([0.45, -0.1, 0.0]),
+        ),
+        Body(
+            "behind",
+            LABEL_OBSTACLE,
+            trimesh.creation.box(extents=[1.0, 1.0, 1.0]),
+            T_base_body=random_pose(rng, [0.0, 0.0, -2.0]),
+        ),
         # Cut by the image's corner.
-        Body("corner", LABEL_OBSTACLE, trimesh.creation.icosphere(subdivisions=1, radius=0.3), T_base_body=random_pose(rng, [1.9, 1.3, 3.0])),
+        Body(
+            "corner",
+            LABEL_OBSTACLE,
+            trimesh.creation.icosphere(subdivisions=1, radius=0.3),
+            T_base_body=random_pose(rng, [1.9, 1.3, 3.0]),
+        ),
         Body("wall", LABEL_OTHER, wall(4.0)),
     ]
 
@@ -259,7 +303,12 @@ def test_culling_keeps_every_ray_that_can_hit(offset_px):
 
 
 def test_a_camera_inside_a_body_sees_its_inside():
-    room = Body("room", LABEL_OTHER, trimesh.creation.box(extents=[3.0, 2.0, 4.0]), T_base_body=random_pose(np.random.default_rng(9), [0.2, -0.1, 0.3]))
+    room = Body(
+        "room",
+        LABEL_OTHER,
+        trimesh.creation.box(extents=[3.0, 2.0, 4.0]),
+        T_base_body=random_pose(np.random.default_rng(9), [0.2, -0.1, 0.3]),
+    )
     hits = cast([room], WIDE, np.eye(4))
     t, triangle = _brute_force_first_hits(_triangles_camera([room], np.eye(4))[0], np.zeros(3), _pixel_rays(WIDE))
     assert (triangle >= 0).all() and hits.hit.all()
@@ -286,7 +335,9 @@ def test_visible_from_is_the_first_hit_rule():
     """A point sees the source iff the first surface on the source's ray to it is no nearer
     than the point minus the tolerance: brute force on points of every surface of the scene."""
     T_base_plate = translation([0.3, 0.2, 1.2]) @ trimesh.transformations.rotation_matrix(0.3, [1.0, 0.0, 0.0])
-    bodies = boxes_around_the_view() + [Body("plate", LABEL_OBJECT, trimesh.creation.box(extents=[0.3, 0.3, 0.002]), T_base_body=T_base_plate)]
+    bodies = boxes_around_the_view() + [
+        Body("plate", LABEL_OBJECT, trimesh.creation.box(extents=[0.3, 0.3, 0.002]), T_base_body=T_base_plate)
+    ]
     source = np.array([-0.3, 0.15, 0.0])
     scene = PreparedScene(bodies, np.eye(4))
     hits = scene.cast(WIDE)
@@ -301,7 +352,9 @@ def test_visible_from_is_the_first_hit_rule():
     # A point on the 2 mm plate's far face is behind its near face: shadowed unless the
     # tolerance exceeds the ~2 mm between them.
     p_back = (T_base_plate @ [0.0, 0.0, 0.001, 1.0])[:3]
-    assert scene.visible_from(source, p_back[None], 0.005)[0] and not scene.visible_from(source, p_back[None], 0.0005)[0]
+    assert (
+        scene.visible_from(source, p_back[None], 0.005)[0] and not scene.visible_from(source, p_back[None], 0.0005)[0]
+    )
     assert scene.visible_from(source, np.zeros((0, 3)), 0.005).shape == (0,)
     with pytest.raises(ValueError, match="more than tolerance_m"):
         scene.visible_from(source, source[None], 0.005)
@@ -353,7 +406,8 @@ def test_body_poses_are_checked_and_frozen():
 SMALL_URDF = """<robot name="small">
   <link name="base"><visual><origin xyz="0 0 0.1"/><geometry><box size="0.2 0.4 0.2"/></geometry></visual></link>
   <link name="arm">
-    <visual><origin xyz="0.5 0 0" rpy="0 1.5707963267948966 0"/><geometry><cylinder radius="0.05" length="1.0"/></geometry></visual>
+    <visual><origin xyz="0.5 0 0" rpy="0 1.5707963267948966 0"/>
+      <geometry><cylinder radius="0.05" length="1.0"/></geometry></visual>
     <visual><origin xyz="1.0 0 0"/><geometry><sphere radius="0.1"/></geometry></visual>
     <visual><geometry><mesh filename="cube.stl" scale="1 2 1"/></geometry></visual>
   </link>
@@ -458,7 +512,9 @@ def test_baxter_links_move_rigidly_with_kdl_frames(baxter, baxter_meshes, ready)
         np.testing.assert_allclose(local1, local2, atol=1e-9, err_msg=b1.name)
 
 
-def _on_a_triangle(point: np.ndarray, triangles: np.ndarray, off_plane_m: float = 1e-9, outside_m: float = 1e-5) -> bool:
+def _on_a_triangle(
+    point: np.ndarray, triangles: np.ndarray, off_plane_m: float = 1e-9, outside_m: float = 1e-5
+) -> bool:
     """Whether the point lies on the plane of one of the triangles and inside it (up to
     `outside_m` beyond an edge: embree picks the triangle in float32)."""
     v0, e1, e2 = triangles[:, 0], triangles[:, 1] - triangles[:, 0], triangles[:, 2] - triangles[:, 0]
@@ -525,11 +581,15 @@ def test_moved_arm_reuses_the_bvhs_and_renders_the_new_pose(baxter, baxter_meshe
     changed = hits.body != before.body
     assert changed.sum() > 2000
     left = np.array([b.arm == ARM_LEFT for b in bodies2])
-    assert (left[before.body[changed]] | left[hits.body[changed]] | (before.body[changed] < 0) | (hits.body[changed] < 0)).all()
+    assert (
+        left[before.body[changed]] | left[hits.body[changed]] | (before.body[changed] < 0) | (hits.body[changed] < 0)
+    ).all()
     rng = np.random.default_rng(8)
     _check_against_brute_force(bodies2, T, hits, _sample(changed, 16, rng) + _sample(hits.hit & ~changed, 4, rng))
     # The gripper is drawn where the forward kinematics now put it.
-    v, u = np.nonzero(np.isin(hits.body, [i for i, b in enumerate(bodies2) if b.link.startswith(("left_gripper_base", "l_gripper"))]))
+    v, u = np.nonzero(
+        np.isin(hits.body, [i for i, b in enumerate(bodies2) if b.link.startswith(("left_gripper_base", "l_gripper"))])
+    )
     p_base = baxter.kinematics.frame_pose("left_gripper", q2)[:3, 3]
     uv = project((T[:3, :3] @ p_base + T[:3, 3])[None], KINECT)[0]
     assert len(u) > 100 and abs(u.mean() - uv[0]) < 30 and abs(v.mean() - uv[1]) < 40, (u.mean(), v.mean(), uv)

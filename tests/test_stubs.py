@@ -13,7 +13,19 @@ STUB = Path(baxter_guard.__file__).with_name("_core.pyi")
 
 
 def test_core_stubs_match_the_built_module(tmp_path):
-    subprocess.run([sys.executable, "-m", "pybind11_stubgen", "baxter_guard._core", "-o", str(tmp_path),
-                    "--numpy-array-use-type-var"], check=True, capture_output=True, text=True)
+    subprocess.run(
+        [
+            sys.executable,
+            "-m",
+            "pybind11_stubgen",
+            "baxter_guard._core",
+            "-o",
+            str(tmp_path),
+            "--numpy-array-use-type-var",
+        ],
+        check=True,
+        capture_output=True,
+        text=True,
+    )
     generated = (tmp_path / "baxter_guard" / "_core.pyi").read_text()
     assert STUB.read_text() == generated, "python/baxter_guard/_core.pyi is stale: run `make stubs`"

@@ -9,12 +9,12 @@ import numpy as np
 
 from baxter_guard.config import CameraConfig, GuardConfig, SelfIdentificationConfig
 from baxter_guard.guard import Guard
-
 from scenes import T_CAMERA_BASE, TEST_ROBOT_THRESHOLD_M, joints, rendered
 
 CAMERA = CameraConfig(width=160, height=120, fx=131.25, fy=131.25, cx=79.5, cy=59.5)
-CONFIG = GuardConfig(camera=CAMERA,
-                     self_identification=SelfIdentificationConfig(robot_threshold_m=TEST_ROBOT_THRESHOLD_M))
+CONFIG = GuardConfig(
+    camera=CAMERA, self_identification=SelfIdentificationConfig(robot_threshold_m=TEST_ROBOT_THRESHOLD_M)
+)
 THREADS = 4
 CALLS_PER_THREAD = 30
 
@@ -25,12 +25,21 @@ def _frames(robot) -> list[np.ndarray]:
 
 
 def _same(a, b) -> bool:
-    arrays = ("labels", "superpixel_means_camera", "superpixel_labels", "superpixel_sizes", "sphere_centres_camera",
-              "sphere_radii", "sphere_counts")
-    return (all(np.array_equal(getattr(a, name), getattr(b, name), equal_nan=True) for name in arrays)
-            and (a.index, a.t, a.valid_points, a.roi_points, a.robot_points) == (b.index, b.t, b.valid_points,
-                                                                                  b.roi_points, b.robot_points)
-            and all(a.arms[arm].distance == b.arms[arm].distance for arm in a.arms))
+    arrays = (
+        "labels",
+        "superpixel_means_camera",
+        "superpixel_labels",
+        "superpixel_sizes",
+        "sphere_centres_camera",
+        "sphere_radii",
+        "sphere_counts",
+    )
+    return (
+        all(np.array_equal(getattr(a, name), getattr(b, name), equal_nan=True) for name in arrays)
+        and (a.index, a.t, a.valid_points, a.roi_points, a.robot_points)
+        == (b.index, b.t, b.valid_points, b.roi_points, b.robot_points)
+        and all(a.arms[arm].distance == b.arms[arm].distance for arm in a.arms)
+    )
 
 
 def test_threads_hammering_one_guard_get_the_sequential_results(test_robot):

@@ -87,18 +87,17 @@ void bindKinematics(py::module_& m) {
       .def_readonly("first_movable_segment", &SkeletonChain::first_movable_segment);
 
   py::class_<SkeletonDefinition>(m, "SkeletonDefinition")
-      .def(
-          py::init([](std::vector<SkeletonChain> chains, SkeletonPoint left_end_effector,
-                      SkeletonPoint right_end_effector, const Eigen::Vector3d& left_approach,
-                      const Eigen::Vector3d& right_approach) {
-            return SkeletonDefinition{std::move(chains),
-                                      {std::move(left_end_effector), std::move(right_end_effector)},
-                                      {left_approach, right_approach}};
-          }),
-          py::arg("chains"), py::arg("left_end_effector"), py::arg("right_end_effector"),
-          py::arg_v("left_approach", Eigen::Vector3d::Zero(), "(0, 0, 0)"),
-          py::arg_v("right_approach", Eigen::Vector3d::Zero(), "(0, 0, 0)"),
-          "`*_approach`: the tool's approach axis in the end-effector frame; zero: not declared")
+      .def(py::init([](std::vector<SkeletonChain> chains, SkeletonPoint left_end_effector,
+                       SkeletonPoint right_end_effector, const Eigen::Vector3d& left_approach,
+                       const Eigen::Vector3d& right_approach) {
+             return SkeletonDefinition{std::move(chains),
+                                       {std::move(left_end_effector), std::move(right_end_effector)},
+                                       {left_approach, right_approach}};
+           }),
+           py::arg("chains"), py::arg("left_end_effector"), py::arg("right_end_effector"),
+           py::arg_v("left_approach", Eigen::Vector3d::Zero(), "(0, 0, 0)"),
+           py::arg_v("right_approach", Eigen::Vector3d::Zero(), "(0, 0, 0)"),
+           "`*_approach`: the tool's approach axis in the end-effector frame; zero: not declared")
       .def_readonly("chains", &SkeletonDefinition::chains);
 
   py::class_<Skeleton>(m, "Skeleton", "The skeleton at one configuration, camera frame (eq. 3, 5).")

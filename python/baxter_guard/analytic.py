@@ -30,7 +30,11 @@ from .result import LABEL_NONE, LABEL_OBJECT, LABEL_OBSTACLE, LABEL_OTHER, LABEL
 
 # Per-pixel kind codes: the LABEL_* codes of docs/formats.md, with the background plane as "other" (4).
 KIND_NONE, KIND_ROBOT, KIND_OBSTACLE, KIND_OBJECT, KIND_BACKGROUND = (
-    LABEL_NONE, LABEL_ROBOT, LABEL_OBSTACLE, LABEL_OBJECT, LABEL_OTHER,
+    LABEL_NONE,
+    LABEL_ROBOT,
+    LABEL_OBSTACLE,
+    LABEL_OBJECT,
+    LABEL_OTHER,
 )
 
 ARM_BODY, ARM_LEFT, ARM_RIGHT = 0, 1, 2  # the values of kinematics.Arm / SkeletonFrame.segment_arm
@@ -169,7 +173,13 @@ def robot_capsules(
     elif radii.shape != (n,):
         raise ValueError(f"radius must be a scalar or one value per segment ({n}), got shape {radii.shape}")
     return [
-        Capsule(skeleton.segment_start_camera[s], skeleton.segment_end_camera[s], radii[s], int(skeleton.segment_arm[s]), int(s))
+        Capsule(
+            skeleton.segment_start_camera[s],
+            skeleton.segment_end_camera[s],
+            radii[s],
+            int(skeleton.segment_arm[s]),
+            int(s),
+        )
         for s in chosen
     ]
 
@@ -220,8 +230,12 @@ def _ball_bounds(centre: np.ndarray, r: float, camera: CameraConfig) -> _Bounds:
     cx, cy, cz = centre
     kx0, kx1 = _axis_range(cx, cz, r)
     ky0, ky1 = _axis_range(cy, cz, r)
-    return (int(np.floor(camera.fx * kx0 + camera.cx)) - 1, int(np.ceil(camera.fx * kx1 + camera.cx)) + 2,
-            int(np.floor(camera.fy * ky0 + camera.cy)) - 1, int(np.ceil(camera.fy * ky1 + camera.cy)) + 2)
+    return (
+        int(np.floor(camera.fx * kx0 + camera.cx)) - 1,
+        int(np.ceil(camera.fx * kx1 + camera.cx)) + 2,
+        int(np.floor(camera.fy * ky0 + camera.cy)) - 1,
+        int(np.ceil(camera.fy * ky1 + camera.cy)) + 2,
+    )
 
 
 def _clip(bounds: _Bounds, camera: CameraConfig) -> _Window | None:
@@ -252,7 +266,6 @@ def _capsule_window(cap: Capsule, camera: CameraConfig) -> _Window | None:
 
 def _box_window(box: Box, camera: CameraConfig) -> _Window | None:
     return _ball_window(box.centre, float(np.linalg.norm(box.half_extents)), camera)
-
 
 
 # --------------------------------------------------------------------------------------------
@@ -357,7 +370,12 @@ def render(scene: AnalyticScene, camera: CameraConfig) -> RenderedScene:
     for i, cap in enumerate(scene.robot):
         draw(_capsule_window(cap, camera), lambda r, c=cap: _hit_capsule(r, c), KIND_ROBOT, i)
     for i, sph in enumerate(scene.obstacles):
-        draw(_ball_window(sph.centre, sph.radius, camera), lambda r, s=sph: _hit_sphere(r, s.centre, s.radius), KIND_OBSTACLE, i)
+        draw(
+            _ball_window(sph.centre, sph.radius, camera),
+            lambda r, s=sph: _hit_sphere(r, s.centre, s.radius),
+            KIND_OBSTACLE,
+            i,
+        )
     for i, box in enumerate(scene.objects):
         draw(_box_window(box, camera), lambda r, b=box: _hit_box(r, b), KIND_OBJECT, i)
     if scene.background is not None:
@@ -367,7 +385,9 @@ def render(scene: AnalyticScene, camera: CameraConfig) -> RenderedScene:
     z_m = np.where(hit, zbuf, np.nan)
     with np.errstate(invalid="ignore"):
         units = np.rint(np.where(hit, zbuf, 0.0) / camera.depth_unit_m)
-        in_range = hit & (zbuf >= camera.min_depth_m) & (zbuf <= camera.max_depth_m) & (units <= np.iinfo(np.uint16).max)
+        in_range = (
+            hit & (zbuf >= camera.min_depth_m) & (zbuf <= camera.max_depth_m) & (units <= np.iinfo(np.uint16).max)
+        )
     depth = np.where(in_range, units, 0).astype(np.uint16)
     return RenderedScene(depth=depth, z_m=z_m, kind=kind, primitive=primitive)
 

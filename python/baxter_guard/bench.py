@@ -63,8 +63,9 @@ def summarise(per_frame: list[dict[str, float]]) -> dict:
     }
 
 
-def run_method(step: Callable[[np.ndarray, float], object], frames: BenchFrames, n: int,
-               progress: Callable[[], None] | None = None) -> dict:
+def run_method(
+    step: Callable[[np.ndarray, float], object], frames: BenchFrames, n: int, progress: Callable[[], None] | None = None
+) -> dict:
     """Run `step(depth, t) -> FrameResult` for n frames cycling through the scene, then summarise
     the timings and what the last frame found (so that baselines are compared on results too)."""
     timings = []
@@ -83,8 +84,13 @@ def run_method(step: Callable[[np.ndarray, float], object], frames: BenchFrames,
     return summary
 
 
-def run_bench(robot: Robot, config: GuardConfig, frames_core: int = 300, frames_baseline: int = 10,
-              progress: Callable[[str], None] | None = None) -> dict:
+def run_bench(
+    robot: Robot,
+    config: GuardConfig,
+    frames_core: int = 300,
+    frames_baseline: int = 10,
+    progress: Callable[[str], None] | None = None,
+) -> dict:
     """bench.json content: {"frames", "valid_points", "methods": {"core", "core_paper", "reference_numpy",
     "pcl_primitives"}}: the configured method on the core, the paper's method (eq. 9-12) on the core, and
     the paper's method in the numpy reference and with the PCL-primitive stages.
@@ -101,14 +107,16 @@ def run_bench(robot: Robot, config: GuardConfig, frames_core: int = 300, frames_
     core_paper = Guard(paper_config, robot, T_camera_base=frames.T_camera_base)
     pcl = Guard(pcl_config, robot, T_camera_base=frames.T_camera_base)
     reference = ReferencePipeline(paper_config, robot, frames.T_camera_base)
-    tick = (lambda name: (lambda: progress(name))) if progress else (lambda name: None)
+    tick = (lambda name: lambda: progress(name)) if progress else (lambda name: None)
     methods = {
         "core": run_method(lambda d, t: core.step(d, frames.q, t), frames, frames_core, tick("core")),
         "core_paper": run_method(lambda d, t: core_paper.step(d, frames.q, t), frames, frames_core, tick("core_paper")),
-        "reference_numpy": run_method(lambda d, t: reference.step(d, frames.q, t), frames, frames_baseline,
-                                      tick("reference_numpy")),
-        "pcl_primitives": run_method(lambda d, t: pcl.step(d, frames.q, t), frames, frames_baseline,
-                                     tick("pcl_primitives")),
+        "reference_numpy": run_method(
+            lambda d, t: reference.step(d, frames.q, t), frames, frames_baseline, tick("reference_numpy")
+        ),
+        "pcl_primitives": run_method(
+            lambda d, t: pcl.step(d, frames.q, t), frames, frames_baseline, tick("pcl_primitives")
+        ),
     }
     last = core.step(frames.depths[-1], frames.q, 0.0)
     core_ms = methods["core"]["median_ms"]

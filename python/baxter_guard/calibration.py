@@ -211,8 +211,10 @@ def read_pairs_csv(path: str | os.PathLike[str]) -> tuple[np.ndarray, np.ndarray
             if not math.isfinite(value):
                 raise CalibrationError(f"{path} line {line}, column {CSV_COLUMNS[j]}: not finite: {fields[k]!r}")
             if abs(value) > MAX_COORDINATE_M:
-                raise CalibrationError(f"{path} line {line}, column {CSV_COLUMNS[j]}: {fields[k]} is beyond "
-                                       f"±{MAX_COORDINATE_M:g} m (coordinates are metres)")
+                raise CalibrationError(
+                    f"{path} line {line}, column {CSV_COLUMNS[j]}: {fields[k]} is beyond "
+                    f"±{MAX_COORDINATE_M:g} m (coordinates are metres)"
+                )
             values[i, j] = value
     return values[:, :3].copy(), values[:, 3:].copy()
 
@@ -242,8 +244,10 @@ def _validated_pairs(points_base: Any, points_camera: Any, exact4: bool = False)
         far = np.argwhere(np.abs(array) > MAX_COORDINATE_M)
         if far.size:
             row, column = far[0]
-            raise CalibrationError(f"{name} row {row}, column {AXES[column]}: {array[row, column]:g} is beyond "
-                                   f"±{MAX_COORDINATE_M:g} m (coordinates are metres)")
+            raise CalibrationError(
+                f"{name} row {row}, column {AXES[column]}: {array[row, column]:g} is beyond "
+                f"±{MAX_COORDINATE_M:g} m (coordinates are metres)"
+            )
     for name, array in sets.items():
         _check_geometry(name, array, exact4)
     return base, camera

@@ -7,7 +7,9 @@ import numpy as np
 from .config import CameraConfig
 
 
-def look_at(eye_base: np.ndarray, target_base: np.ndarray, up_base: np.ndarray = np.array([0.0, 0.0, 1.0])) -> np.ndarray:
+def look_at(
+    eye_base: np.ndarray, target_base: np.ndarray, up_base: np.ndarray = np.array([0.0, 0.0, 1.0])
+) -> np.ndarray:
     """T_camera_base of an optical-frame camera (x right, y down, z forward) at `eye_base`
     looking at `target_base`, with image-up towards `up_base`."""
     eye, target, up = (np.asarray(v, dtype=np.float64) for v in (eye_base, target_base, up_base))

@@ -49,8 +49,12 @@ class _Section(BaseModel):
 
 class RobotConfig(_Section):
     name: str = Field("baxter", description="robot whose URDF and skeleton are built in ('baxter') or a label")
-    urdf: Path | None = Field(None, strict=False, description="URDF file; default: Baxter from the example-robot-data package")
-    skeleton: Path | None = Field(None, strict=False, description="skeleton definition YAML; default: urdf/<name>_skeleton.yaml")
+    urdf: Path | None = Field(
+        None, strict=False, description="URDF file; default: Baxter from the example-robot-data package"
+    )
+    skeleton: Path | None = Field(
+        None, strict=False, description="skeleton definition YAML; default: urdf/<name>_skeleton.yaml"
+    )
 
 
 class CameraConfig(_Section):
@@ -65,8 +69,12 @@ class CameraConfig(_Section):
     depth_unit_m: float = Field(
         0.001, gt=0, le=MAX_DEPTH_UNIT_M, description="metres per depth-image unit (OpenNI: millimetres)"
     )
-    min_depth_m: float = Field(0.5, ge=0, le=MAX_DEPTH_M, description="readings nearer than this are treated as no reading")
-    max_depth_m: float = Field(4.0, gt=0, le=MAX_DEPTH_M, description="readings farther than this are treated as no reading")
+    min_depth_m: float = Field(
+        0.5, ge=0, le=MAX_DEPTH_M, description="readings nearer than this are treated as no reading"
+    )
+    max_depth_m: float = Field(
+        4.0, gt=0, le=MAX_DEPTH_M, description="readings farther than this are treated as no reading"
+    )
     fps: int = Field(30, gt=0, le=240, description="frames a second the camera delivers (the OpenNI2 mode asked for)")
 
     @model_validator(mode="after")
@@ -77,11 +85,15 @@ class CameraConfig(_Section):
 
 
 class SkeletonConfig(_Section):
-    spacing_m: float = Field(0.05, ge=0.005, le=0.5, description="max distance between interpolation points x_k (eq. 5)")
+    spacing_m: float = Field(
+        0.05, ge=0.005, le=0.5, description="max distance between interpolation points x_k (eq. 5)"
+    )
 
 
 class RoiConfig(_Section):
-    radius_m: float = Field(0.4, gt=0, le=MAX_RADIUS_M, description="r_ROI: points nearer the skeleton are in the ROI (eq. 7)")
+    radius_m: float = Field(
+        0.4, gt=0, le=MAX_RADIUS_M, description="r_ROI: points nearer the skeleton are in the ROI (eq. 7)"
+    )
 
 
 class SuperpixelConfig(_Section):
@@ -90,8 +102,12 @@ class SuperpixelConfig(_Section):
     count: int = Field(30, ge=1, le=MAX_SUPERPIXELS, description="k_s, the number of superpixels")
     max_iterations: int = Field(10, ge=1, le=MAX_KMEANS_ITERATIONS, description="k-means iterations per frame at most")
     seed_iterations: int = Field(
-        100, ge=1, le=MAX_KMEANS_ITERATIONS, description="guard method: k-means iterations at most on the frame that seeds the means "
-        "(it inherits nothing, so it runs to convergence; the paper's method keeps max_iterations)")
+        100,
+        ge=1,
+        le=MAX_KMEANS_ITERATIONS,
+        description="guard method: k-means iterations at most on the frame that seeds the means "
+        "(it inherits nothing, so it runs to convergence; the paper's method keeps max_iterations)",
+    )
     tolerance_m: float = Field(
         1e-4, ge=0, le=MAX_KMEANS_TOLERANCE_M, description="stop when no mean moves more than this"
     )
@@ -99,29 +115,45 @@ class SuperpixelConfig(_Section):
     @model_validator(mode="after")
     def _work(self) -> SuperpixelConfig:
         if self.count * self.max_iterations > MAX_KMEANS_WORK:
-            raise ValueError(f"count x max_iterations ({self.count} x {self.max_iterations}) must be at most "
-                             f"{MAX_KMEANS_WORK}: each iteration measures every ROI point against every superpixel")
+            raise ValueError(
+                f"count x max_iterations ({self.count} x {self.max_iterations}) must be at most "
+                f"{MAX_KMEANS_WORK}: each iteration measures every ROI point against every superpixel"
+            )
         return self
 
 
 class SelfIdentificationConfig(_Section):
     robot_threshold_m: float = Field(
-        0.10, gt=0, le=MAX_ROBOT_DISTANCE_M,
+        0.10,
+        gt=0,
+        le=MAX_ROBOT_DISTANCE_M,
         description="d_TH: a superpixel with a point this near the skeleton is robot (eq. 9); Remark 5's rule "
         "(just above every robot superpixel's nearest point) on the simulated Baxter gives 0.075 m seen from the "
-        "front and 0.092 m seen from the side (the elbow housings)")
+        "front and 0.092 m seen from the side (the elbow housings)",
+    )
     refine_robot: bool = Field(
-        True, description="guard method: a robot superpixel's point more than the sensor's noise margin outside its "
-        "learned sphere envelope is released, and a point inside a learned envelope is robot")
+        True,
+        description="guard method: a robot superpixel's point more than the sensor's noise margin outside its "
+        "learned sphere envelope is released, and a point inside a learned envelope is robot",
+    )
     release_outside_union: bool = Field(
-        True, description="guard method: a robot superpixel's point is released only when it lies outside every "
-        "learned sphere's envelope by the noise margin (the model is the union of its spheres), not only its nearest")
+        True,
+        description="guard method: a robot superpixel's point is released only when it lies outside every "
+        "learned sphere's envelope by the noise margin (the model is the union of its spheres), not only its nearest",
+    )
     envelope_quantile: float = Field(
-        1.0, gt=0, le=1, description="guard method: the envelope R_k of a sphere is this quantile of its robot "
-        "points' distances to x_k, filtered like eq. 10")
+        1.0,
+        gt=0,
+        le=1,
+        description="guard method: the envelope R_k of a sphere is this quantile of its robot "
+        "points' distances to x_k, filtered like eq. 10",
+    )
     learned_after_updates: int = Field(
-        10, ge=0, le=MAX_LEARNED_UPDATES,
-        description="guard method: a sphere's envelope is trusted after this many updates")
+        10,
+        ge=0,
+        le=MAX_LEARNED_UPDATES,
+        description="guard method: a sphere's envelope is trusted after this many updates",
+    )
 
 
 class SensorNoiseConfig(_Section):
@@ -138,78 +170,124 @@ class SphereModelConfig(_Section):
     """The robot model update law (§3.3.3, eq. 10)."""
 
     filter_factor: float = Field(0.9, ge=0, lt=1, description="k_fr: weight of the previous radius (eq. 10)")
-    min_points: int = Field(20, ge=1, le=MAX_POINTS, description="T_k: a sphere with fewer assigned points is not updated")
+    min_points: int = Field(
+        20, ge=1, le=MAX_POINTS, description="T_k: a sphere with fewer assigned points is not updated"
+    )
     initial_radius_m: float = Field(
         0.0, ge=0, le=MAX_ROBOT_DISTANCE_M, description="radius of a sphere before its first update"
     )
     radius_quantile: float = Field(
-        0.75, gt=0, le=1,
+        0.75,
+        gt=0,
+        le=1,
         description="raw radius r_k: the ceil(q n)-th smallest distance of the sphere's n points to x_k; 1 is the "
-        "paper's max, which depth noise biases outward (0.75: measured on the simulated Baxter)")
+        "paper's max, which depth noise biases outward (0.75: measured on the simulated Baxter)",
+    )
     seed_first_update: bool = Field(
-        True, description="guard method: a sphere's first update sets its radius and envelope (eq. 10 filters "
-        "from there), so the model is whole after one frame instead of converging from 0 over ~1/(1 - k_fr) frames")
+        True,
+        description="guard method: a sphere's first update sets its radius and envelope (eq. 10 filters "
+        "from there), so the model is whole after one frame instead of converging from 0 over ~1/(1 - k_fr) frames",
+    )
     occlusion_prior: bool = Field(
-        True, description="guard method: a sphere never seen takes the largest radius seen on its segment")
+        True, description="guard method: a sphere never seen takes the largest radius seen on its segment"
+    )
 
 
 class ObstacleConfig(_Section):
-    object_radius_m: float = Field(0.3, gt=0, le=MAX_RADIUS_M, description="d_pd: superpixel means this near an end-effector are the object to operate (eq. 11)")
-    obstacle_radius_m: float = Field(0.3, gt=0, le=MAX_RADIUS_M, description="d_obs: superpixel means this near an arm's movable links are its obstacles (eq. 12); guard method: points this near the arm's sphere surfaces")
+    object_radius_m: float = Field(
+        0.3,
+        gt=0,
+        le=MAX_RADIUS_M,
+        description="d_pd: superpixel means this near an end-effector are the object to operate (eq. 11)",
+    )
+    obstacle_radius_m: float = Field(
+        0.3,
+        gt=0,
+        le=MAX_RADIUS_M,
+        description="d_obs: superpixel means this near an arm's movable links are its obstacles (eq. 12); "
+        "guard method: points this near the arm's sphere surfaces",
+    )
     surface_obstacles: bool = Field(
-        True, description="guard method: a superpixel is an obstacle of an arm when at least min_points of its "
-        "points are nearer than d_obs to the arm's sphere surfaces (eq. 13's measure), not by its mean (eq. 12)")
+        True,
+        description="guard method: a superpixel is an obstacle of an arm when at least min_points of its "
+        "points are nearer than d_obs to the arm's sphere surfaces (eq. 13's measure), not by its mean (eq. 12)",
+    )
     min_points: int = Field(5, ge=1, le=MAX_POINTS, description="guard method: see surface_obstacles")
     object_contact: bool = Field(
-        True, description="guard method: the object to operate (eq. 11) must also have a point within "
-        "object_contact_m of the end-effector")
-    object_beyond_tool: bool = Field(
-        True, description="guard method: robot points on an arm's last segment that lie beyond its end-effector frame "
-        "along the frame's approach (z) axis by more than the noise margin are not robot: the object held in the "
-        "gripper when within object_contact_m of the end-effector, candidates otherwise")
-    object_contact_m: float = Field(
-        0.06, gt=0, le=MAX_ROBOT_DISTANCE_M, description="guard method: see object_contact"
+        True,
+        description="guard method: the object to operate (eq. 11) must also have a point within "
+        "object_contact_m of the end-effector",
     )
+    object_beyond_tool: bool = Field(
+        True,
+        description="guard method: robot points on an arm's last segment that lie beyond its end-effector frame "
+        "along the frame's approach (z) axis by more than the noise margin are not robot: the object held in the "
+        "gripper when within object_contact_m of the end-effector, candidates otherwise",
+    )
+    object_contact_m: float = Field(0.06, gt=0, le=MAX_ROBOT_DISTANCE_M, description="guard method: see object_contact")
 
 
 class CollisionConfig(_Section):
     filter_factor: float = Field(0.7, ge=0, lt=1, description="k_fo: weight of the previous collision point (eq. 13)")
     conservative: bool = Field(
-        True, description="guard method: report the nearer of the filtered and the raw collision pair, so that "
-        "the filter's lag never reports an approaching obstacle farther than it was measured")
+        True,
+        description="guard method: report the nearer of the filtered and the raw collision pair, so that "
+        "the filter's lag never reports an approaching obstacle farther than it was measured",
+    )
     carve_free_space: bool = Field(
-        True, description="guard method: a sphere is measured only where the camera does not see through it: the "
-        "distance runs from the obstacle point towards x_k to the first point that is not seen as empty space")
+        True,
+        description="guard method: a sphere is measured only where the camera does not see through it: the "
+        "distance runs from the obstacle point towards x_k to the first point that is not seen as empty space",
+    )
     jump_reset_m: float = Field(
-        0.1, gt=0, le=MAX_RADIUS_M, description="guard method: the filter of eq. 13 restarts when the raw obstacle point "
-        "jumps farther than this in one frame (another obstacle became the nearest)")
+        0.1,
+        gt=0,
+        le=MAX_RADIUS_M,
+        description="guard method: the filter of eq. 13 restarts when the raw obstacle point "
+        "jumps farther than this in one frame (another obstacle became the nearest)",
+    )
 
 
 class AvoidanceConfig(_Section):
     """The control law (eq. 14-20)."""
 
-    start_distance_m: float = Field(0.25, gt=0, le=MAX_RADIUS_M, description="d_o: avoidance starts below this distance (eq. 16)")
-    critical_distance_m: float = Field(0.08, gt=0, le=MAX_RADIUS_M, description="d_c: full avoidance speed at or below this distance (eq. 16)")
+    start_distance_m: float = Field(
+        0.25, gt=0, le=MAX_RADIUS_M, description="d_o: avoidance starts below this distance (eq. 16)"
+    )
+    critical_distance_m: float = Field(
+        0.08, gt=0, le=MAX_RADIUS_M, description="d_c: full avoidance speed at or below this distance (eq. 16)"
+    )
     max_speed: float = Field(0.3, gt=0, le=5.0, description="v_max, m/s (eq. 16)")
     lead_time_s: float = Field(
-        0.5, ge=0, le=2.0,
+        0.5,
+        ge=0,
+        le=2.0,
         description="time-to-collision lead of eq. 16: the law sees the distance predicted this far ahead, "
         "d - lead_time_s * max(0, closing speed), so an approaching obstacle gets the avoidance speed earlier while "
-        "a static or receding one is seen at its distance; 0 is the paper's law")
-    restore_gain: float = Field(1.0, gt=0, le=MAX_GAIN_PER_S, description="K_r: gain of the restoring velocity (eq. 17), 1/s")
-    task_gain: float = Field(2.0, ge=0, le=MAX_GAIN_PER_S, description="K_e: gain on the end-effector position error (eq. 18), 1/s")
+        "a static or receding one is seen at its distance; 0 is the paper's law",
+    )
+    restore_gain: float = Field(
+        1.0, gt=0, le=MAX_GAIN_PER_S, description="K_r: gain of the restoring velocity (eq. 17), 1/s"
+    )
+    task_gain: float = Field(
+        2.0, ge=0, le=MAX_GAIN_PER_S, description="K_e: gain on the end-effector position error (eq. 18), 1/s"
+    )
     blend: float = Field(
-        0.75, ge=0, le=1,
+        0.75,
+        ge=0,
+        le=1,
         description="alpha: avoidance vs. restoring blend in the null space (eq. 18) while an obstacle is inside d_o; "
         "0 (the restoring term in full) otherwise. The collision point moves away at about alpha * v_max: 0.75 keeps "
-        "a hand rushing at ~0.6 m/s beyond d_c")
+        "a hand rushing at ~0.6 m/s beyond d_c",
+    )
     damping: float = Field(0.01, ge=0, le=1.0, description="damping of the pseudo-inverse near singularities")
 
     @model_validator(mode="after")
     def _ordered(self) -> AvoidanceConfig:
         if self.critical_distance_m >= self.start_distance_m:
             raise ValueError(
-                f"critical_distance_m ({self.critical_distance_m}) must be below start_distance_m ({self.start_distance_m})"
+                f"critical_distance_m ({self.critical_distance_m}) must be below "
+                f"start_distance_m ({self.start_distance_m})"
             )
         return self
 
@@ -219,9 +297,12 @@ class WatchdogConfig(_Section):
 
     max_joint_state_age_s: float = Field(0.1, gt=0, le=MAX_AGE_S, description="the newest joint state may be this old")
     max_frames_behind: int = Field(
-        2, ge=0, le=1000,
+        2,
+        ge=0,
+        le=1000,
         description="perception may be this many frames behind: frames skipped unprocessed, or no frame "
-        "processed for more than this many + 1 frame periods (1 / camera.fps)")
+        "processed for more than this many + 1 frame periods (1 / camera.fps)",
+    )
 
 
 class MethodConfig(_Section):
@@ -230,9 +311,12 @@ class MethodConfig(_Section):
 
     name: Literal["guard", "proposed", "previous"] = "guard"
     previous_radius_m: float = Field(
-        0.165, gt=0, le=MAX_ROBOT_DISTANCE_M,
+        0.165,
+        gt=0,
+        le=MAX_ROBOT_DISTANCE_M,
         description="previous method: ROI points this near the skeleton are robot; the paper's rule (§5: as small as "
-        "possible while no robot point is an obstacle) measured on the simulated Baxter at the ready pose")
+        "possible while no robot point is an obstacle) measured on the simulated Baxter at the ready pose",
+    )
     stages: Literal["core", "pcl_primitives"] = Field(
         "core",
         description="who runs the ROI and superpixel stages: 'core', or the 'pcl_primitives' baseline "
@@ -307,8 +391,11 @@ _TOML_ESCAPES = {'"': '\\"', "\\": "\\\\", "\b": "\\b", "\t": "\\t", "\n": "\\n"
 
 def _toml_string(value: str) -> str:
     """`value` as a TOML basic string: quotes, backslashes and control characters escaped."""
-    return '"' + "".join(_TOML_ESCAPES.get(c) or (f"\\u{ord(c):04x}" if c < " " or c == "\x7f" else c)
-                         for c in value) + '"'
+    return (
+        '"'
+        + "".join(_TOML_ESCAPES.get(c) or (f"\\u{ord(c):04x}" if c < " " or c == "\x7f" else c) for c in value)
+        + '"'
+    )
 
 
 def dump_config(config: GuardConfig) -> str:

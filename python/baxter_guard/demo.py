@@ -34,9 +34,14 @@ def _run_scenario(name: str, config_data: dict, out_dir: Path, updates) -> dict:
     return summarise(run, config)
 
 
-def run_demo(config: GuardConfig, out_dir: Path, scenarios: list[str] | None = None,
-             on_start: Callable[[str, int], None] | None = None,
-             on_step: Callable[[str, object], None] | None = None, workers: int | None = None) -> dict:
+def run_demo(
+    config: GuardConfig,
+    out_dir: Path,
+    scenarios: list[str] | None = None,
+    on_start: Callable[[str, int], None] | None = None,
+    on_step: Callable[[str, object], None] | None = None,
+    workers: int | None = None,
+) -> dict:
     """Run `scenarios` (default: all) and write the outputs; returns summary.json's content.
     `on_start(name, steps)` and `on_step(name, step)` report progress (in this process)."""
     from .closed_loop import SCENARIOS
@@ -56,11 +61,16 @@ def run_demo(config: GuardConfig, out_dir: Path, scenarios: list[str] | None = N
             on_step(name, value)
 
     longest_first = sorted(names, key=lambda name: -SCENARIOS[name].duration_s)
-    results = run_parallel({name: (_run_scenario, (name, config_data, out_dir)) for name in longest_first}, on_update, workers)
+    results = run_parallel(
+        {name: (_run_scenario, (name, config_data, out_dir)) for name in longest_first}, on_update, workers
+    )
     summary = {
         "scenarios": {name: results[name] for name in names},
-        "thresholds": {"d_o": config.avoidance.start_distance_m, "d_c": config.avoidance.critical_distance_m,
-                       "d_obs": config.obstacles.obstacle_radius_m},
+        "thresholds": {
+            "d_o": config.avoidance.start_distance_m,
+            "d_c": config.avoidance.critical_distance_m,
+            "d_obs": config.obstacles.obstacle_radius_m,
+        },
     }
     write_json_atomic(out_dir / "summary.json", summary)
     write_text_atomic(out_dir / "config.toml", dump_config(config))

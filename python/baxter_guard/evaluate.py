@@ -37,8 +37,14 @@ def _true_min(truth_arms: dict | None) -> float:
     return min(distances, default=float("inf"))
 
 
-def score_method(recording: Recording, config: GuardConfig, robot: Robot, method: str,
-                 key: KeyFrame, progress: Callable[[], None] | None = None) -> SceneScore:
+def score_method(
+    recording: Recording,
+    config: GuardConfig,
+    robot: Robot,
+    method: str,
+    key: KeyFrame,
+    progress: Callable[[], None] | None = None,
+) -> SceneScore:
     """Run one method over a recording with ground truth and score every (frame, arm) pair."""
     effective = method_config(config, method)
     meta = recording.meta
@@ -78,18 +84,33 @@ def _simulate_scene(scene: str, config_data: dict, out_dir: Path, frames: int | 
 
     config = config_from_dict(config_data)
     world = World.create(load_robot(config.robot, config.skeleton.spacing_m))
-    return simulate(world, scene, out_dir, config.camera, frames, seed,
-                    progress=lambda done, total: updates.put((scene, "frame", (done, total))))
+    return simulate(
+        world,
+        scene,
+        out_dir,
+        config.camera,
+        frames,
+        seed,
+        progress=lambda done, total: updates.put((scene, "frame", (done, total))),
+    )
 
 
-def simulate_scenes(scenes: list[str], folder: Path, config: GuardConfig, frames: int | None, seed: int,
-                    on_update: Callable[[str, str, object], None] | None = None) -> dict[str, Path]:
+def simulate_scenes(
+    scenes: list[str],
+    folder: Path,
+    config: GuardConfig,
+    frames: int | None,
+    seed: int,
+    on_update: Callable[[str, str, object], None] | None = None,
+) -> dict[str, Path]:
     """Simulate every scene into folder/<scene>, scenes in parallel worker processes."""
     data = config.model_dump(mode="json")
     return run_parallel({s: (_simulate_scene, (s, data, Path(folder) / s, frames, seed)) for s in scenes}, on_update)
 
 
-def _score_scene(scene: str, directory: Path, config_data: dict, methods: tuple[str, ...], updates) -> tuple[dict, KeyFrame]:
+def _score_scene(
+    scene: str, directory: Path, config_data: dict, methods: tuple[str, ...], updates
+) -> tuple[dict, KeyFrame]:
     """Every method on one recording, in a worker process; reports ("frame", None) per frame scored."""
     from baxter_guard.config import config_from_dict
     from baxter_guard.robot import load_robot
@@ -98,35 +119,56 @@ def _score_scene(scene: str, directory: Path, config_data: dict, methods: tuple[
     robot = load_robot(config.robot, config.skeleton.spacing_m)
     recording = Recording.open(directory)
     key = KeyFrame()
-    scores = {m: score_method(recording, config, robot, m, key, lambda: updates.put((scene, "frame", None)))
-              for m in methods}
+    scores = {
+        m: score_method(recording, config, robot, m, key, lambda: updates.put((scene, "frame", None))) for m in methods
+    }
     return scores, key
 
 
-def evaluate_recordings(recordings: dict[str, Path], config: GuardConfig, out_dir: Path,
-                        methods: tuple[str, ...] = tuple(METHODS), progress: Callable[[str], None] | None = None) -> dict:
+def evaluate_recordings(
+    recordings: dict[str, Path],
+    config: GuardConfig,
+    out_dir: Path,
+    methods: tuple[str, ...] = tuple(METHODS),
+    progress: Callable[[str], None] | None = None,
+) -> dict:
     """Score `methods` on every recording (scenes in parallel worker processes); write
     OUT/results.json, OUT/config.toml and figures."""
     from baxter_guard import figures
 
     out_dir = Path(out_dir)
     data = config.model_dump(mode="json")
-    done = run_parallel({scene: (_score_scene, (scene, Path(d), data, tuple(methods))) for scene, d in recordings.items()},
-                        (lambda scene, kind, value: progress(scene)) if progress else None)
+    done = run_parallel(
+        {scene: (_score_scene, (scene, Path(d), data, tuple(methods))) for scene, d in recordings.items()},
+        (lambda scene, kind, value: progress(scene)) if progress else None,
+    )
     scores: dict[str, dict[str, SceneScore]] = {}
     for scene in recordings:
         scores[scene], key = done[scene]
         by_method = scores[scene]
         figures.segmentation_figure(
-            out_dir / "figures" / f"{scene}_segmentation.png", key.depth, key.truth_labels, key.labels,
-            f"{scene}: frame {key.index}" + (f", true distance {key.true_distance:.3f} m" if np.isfinite(key.true_distance) else ""))
+            out_dir / "figures" / f"{scene}_segmentation.png",
+            key.depth,
+            key.truth_labels,
+            key.labels,
+            f"{scene}: frame {key.index}"
+            + (f", true distance {key.true_distance:.3f} m" if np.isfinite(key.true_distance) else ""),
+        )
         any_score = next(iter(by_method.values()))
         figures.distance_figure(
-            out_dir / "figures" / f"{scene}_distance.png", np.array(any_score.series["t"]),
+            out_dir / "figures" / f"{scene}_distance.png",
+            np.array(any_score.series["t"]),
             {arm: any_score.series[arm]["truth"] for arm in ARMS},
-            {name: {arm: s.series[arm]["reported"] for arm in ARMS} for name, s in by_method.items() if name in MAIN_METHODS},
-            config.obstacles.obstacle_radius_m, config.avoidance.start_distance_m, config.avoidance.critical_distance_m,
-            scene)
+            {
+                name: {arm: s.series[arm]["reported"] for arm in ARMS}
+                for name, s in by_method.items()
+                if name in MAIN_METHODS
+            },
+            config.obstacles.obstacle_radius_m,
+            config.avoidance.start_distance_m,
+            config.avoidance.critical_distance_m,
+            scene,
+        )
     results = {
         "methods": {m: combine([scores[s][m] for s in scores]) for m in methods},
         "scenes": {s: {name: score.summary() for name, score in by_method.items()} for s, by_method in scores.items()},

@@ -53,15 +53,17 @@ def frame_name(t: float, index: int) -> str:
     return f"d-{t:f}-{index}.pgm"
 
 
-def write_dump(recording: Recording, output: str | os.PathLike[str], on_frame=None,
-               overwrite: bool = False) -> DumpSummary:
+def write_dump(
+    recording: Recording, output: str | os.PathLike[str], on_frame=None, overwrite: bool = False
+) -> DumpSummary:
     """Write `recording` as a fakenect dump at `output` (appears complete or not at all; replaces
     an earlier dump, anything else only with `overwrite`, as `outputs` rules); RecordingError
     naming the recording when it is not 640×480. `on_frame(i)` after each frame."""
     meta = recording.meta
     if (meta.width, meta.height) != SIZE:
-        raise RecordingError(f"{recording.directory}: a Kinect v1 dump is 640x480, the recording is "
-                             f"{meta.width}x{meta.height}")
+        raise RecordingError(
+            f"{recording.directory}: a Kinect v1 dump is 640x480, the recording is {meta.width}x{meta.height}"
+        )
     staged = OutputDirectory(output, "fakenect-dump", overwrite=overwrite, inputs=(recording.directory,))
     try:
         names, valid, lost, changes = [], 0, 0, []
@@ -82,11 +84,21 @@ def write_dump(recording: Recording, output: str | os.PathLike[str], on_frame=No
                 on_frame(i)
         (staged.path / INDEX_FILE).write_text("".join(n + "\n" for n in names))
         change = np.concatenate(changes) if changes else np.zeros(0)
-        summary = DumpSummary(frames=len(names), valid_pixels=valid, lost_pixels=lost,
-                              max_quantisation_m=float(change.max()) if change.size else 0.0,
-                              median_quantisation_m=float(np.median(change)) if change.size else 0.0)
-        write_json_atomic(staged.path / SUMMARY_FILE, {"recording": str(recording.directory), **asdict(summary),
-                                                       "raw_model": "1/z = 3.3309495161 - 0.0030711016 raw (1/m)"})
+        summary = DumpSummary(
+            frames=len(names),
+            valid_pixels=valid,
+            lost_pixels=lost,
+            max_quantisation_m=float(change.max()) if change.size else 0.0,
+            median_quantisation_m=float(np.median(change)) if change.size else 0.0,
+        )
+        write_json_atomic(
+            staged.path / SUMMARY_FILE,
+            {
+                "recording": str(recording.directory),
+                **asdict(summary),
+                "raw_model": "1/z = 3.3309495161 - 0.0030711016 raw (1/m)",
+            },
+        )
     except BaseException:
         staged.discard()
         raise

@@ -52,8 +52,9 @@ def overlay(depth: np.ndarray, labels: np.ndarray, alpha: float = 0.6) -> np.nda
     return rgb
 
 
-def segmentation_figure(path: Path, depth: np.ndarray, truth_labels: np.ndarray | None,
-                        labels_by_method: dict[str, np.ndarray], title: str) -> Path:
+def segmentation_figure(
+    path: Path, depth: np.ndarray, truth_labels: np.ndarray | None, labels_by_method: dict[str, np.ndarray], title: str
+) -> Path:
     """One panel per method (plus the truth when known) of the same frame."""
     plt = pyplot()
     panels = ([("truth", truth_labels)] if truth_labels is not None else []) + list(labels_by_method.items())
@@ -72,8 +73,16 @@ def segmentation_figure(path: Path, depth: np.ndarray, truth_labels: np.ndarray 
         plt.close(fig)
 
 
-def distance_figure(path: Path, t: np.ndarray, truth: dict[str, list], reported: dict[str, dict[str, list]],
-                    obstacle_radius_m: float, start_distance_m: float, critical_distance_m: float, title: str) -> Path:
+def distance_figure(
+    path: Path,
+    t: np.ndarray,
+    truth: dict[str, list],
+    reported: dict[str, dict[str, list]],
+    obstacle_radius_m: float,
+    start_distance_m: float,
+    critical_distance_m: float,
+    title: str,
+) -> Path:
     """Per arm: the true distance and each method's reported (filtered) distance over time, with
     d_obs (detection range), d_o (avoidance starts) and d_c (critical). None is drawn as a gap."""
     plt = pyplot()
@@ -83,8 +92,11 @@ def distance_figure(path: Path, t: np.ndarray, truth: dict[str, list], reported:
         ax.plot(t, as_array(truth[arm]), color="black", lw=2.2, label="truth")
         for method, series in reported.items():
             ax.plot(t, as_array(series[arm]), lw=1.3, label=method)
-        for value, style, name in ((obstacle_radius_m, ":", "d_obs"), (start_distance_m, "--", "d_o"),
-                                   (critical_distance_m, "-.", "d_c")):
+        for value, style, name in (
+            (obstacle_radius_m, ":", "d_obs"),
+            (start_distance_m, "--", "d_o"),
+            (critical_distance_m, "-.", "d_c"),
+        ):
             ax.axhline(value, color="0.5", ls=style, lw=0.9)
             ax.text(t[-1] if len(t) else 0, value, f" {name}", va="center", fontsize=8, color="0.4")
         ax.set_title(f"{arm} arm", fontsize=10)
@@ -108,7 +120,10 @@ def summary_figure(path: Path, methods: dict[str, dict]) -> Path:
     palette = ["tab:green", "tab:olive", "tab:orange", "tab:red", "tab:purple", "tab:brown"]
     colours = ["0.6" if n.startswith("guard-") else palette[i % len(palette)] for i, n in enumerate(names)]
     rows = list(range(len(names)))[::-1]  # the first method on top
-    for ax, key, label in ((axes[0], "detection_accuracy", "detection accuracy"), (axes[1], "robot_iou", "robot IoU in the ROI")):
+    for ax, key, label in (
+        (axes[0], "detection_accuracy", "detection accuracy"),
+        (axes[1], "robot_iou", "robot IoU in the ROI"),
+    ):
         values = [methods[n][key] or 0.0 for n in names]
         bars = ax.barh(rows, values, color=colours)
         ax.bar_label(bars, labels=[f"{v:.1%}" for v in values], fontsize=8, padding=2)

@@ -25,8 +25,9 @@ def core_intrinsics(camera: CameraConfig) -> _core.Intrinsics:
 def core_config(config: GuardConfig) -> _core.PipelineConfig:
     """The C++ pipeline parameters of a GuardConfig (docs/design.md)."""
     c = _core.PipelineConfig()
-    c.method = {"guard": _core.Method.GUARD, "proposed": _core.Method.PROPOSED,
-                "previous": _core.Method.PREVIOUS}[config.method.name]
+    c.method = {"guard": _core.Method.GUARD, "proposed": _core.Method.PROPOSED, "previous": _core.Method.PREVIOUS}[
+        config.method.name
+    ]
     c.stages = _core.Stages.CORE if config.method.stages == "core" else _core.Stages.PCL_PRIMITIVES
     c.roi_radius_m = config.roi.radius_m
     c.superpixels = config.superpixels.count
@@ -106,11 +107,15 @@ class Guard:
             raise ValueError(f"T_camera_base must be 4x4, got shape {self.T_camera_base.shape}")
         det = float(np.linalg.det(self.T_camera_base[:3, :3]))
         if det < 0:
-            raise ValueError(f"T_camera_base: the rotation block is a reflection, det(R) = {det:.6g} "
-                             "(a rotation has det(R) = +1)")
+            raise ValueError(
+                f"T_camera_base: the rotation block is a reflection, det(R) = {det:.6g} (a rotation has det(R) = +1)"
+            )
         self._pipeline = _core.Pipeline(
-            self.robot.kinematics.core, self.robot.skeleton.core, core_config(self.config),
-            core_intrinsics(self.camera), self.T_camera_base,
+            self.robot.kinematics.core,
+            self.robot.skeleton.core,
+            core_config(self.config),
+            core_intrinsics(self.camera),
+            self.T_camera_base,
         )
         self._index = 0
         self._lock = threading.Lock()

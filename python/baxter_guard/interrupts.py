@@ -69,8 +69,11 @@ def deferred_signals() -> Iterator[None]:
         yield
         return
     pending: list[int] = []
-    previous = {s: signal.signal(s, lambda signum, frame: pending.append(signum))
-                for s in SIGNALS if signal.getsignal(s) is not None}  # None: a handler Python cannot put back
+    previous = {
+        s: signal.signal(s, lambda signum, frame: pending.append(signum))
+        for s in SIGNALS
+        if signal.getsignal(s) is not None
+    }  # None: a handler Python cannot put back
     try:
         yield
     finally:

@@ -70,8 +70,12 @@ def _kind(command: str) -> OutputKind:
 
 def _special(mode: int) -> str | None:
     """What a file that is neither regular, a directory nor a link is, or None."""
-    for test, name in ((stat.S_ISCHR, "a character device"), (stat.S_ISBLK, "a block device"),
-                       (stat.S_ISFIFO, "a FIFO"), (stat.S_ISSOCK, "a socket")):
+    for test, name in (
+        (stat.S_ISCHR, "a character device"),
+        (stat.S_ISBLK, "a block device"),
+        (stat.S_ISFIFO, "a FIFO"),
+        (stat.S_ISSOCK, "a socket"),
+    ):
         if test(mode):
             return name
     return None
@@ -92,13 +96,17 @@ def _check_inputs(path: Path, inputs: Iterable[PathLike | None]) -> None:
             continue
         source = Path(os.path.realpath(given))
         if source == out or _same_file(path, given):
-            raise OutputRefused(f"{path} is the input {given}: an input is never written over; write the output elsewhere")
+            raise OutputRefused(
+                f"{path} is the input {given}: an input is never written over; write the output elsewhere"
+            )
         if out in source.parents:
-            raise OutputRefused(f"{path} holds the input {given}: replacing it would delete the input; "
-                                f"write the output elsewhere")
+            raise OutputRefused(
+                f"{path} holds the input {given}: replacing it would delete the input; write the output elsewhere"
+            )
         if source in out.parents and source.is_dir():
-            raise OutputRefused(f"{path} is inside the input folder {given}: an input is never written over; "
-                                f"write the output elsewhere")
+            raise OutputRefused(
+                f"{path} is inside the input folder {given}: an input is never written over; write the output elsewhere"
+            )
 
 
 def output_files(directory: Path) -> list[str]:
@@ -121,8 +129,12 @@ def read_manifest(directory: Path) -> dict | None:
         data = json.loads((directory / MANIFEST_FILE).read_text(encoding="utf-8"))
     except (OSError, ValueError):
         return None
-    if (not isinstance(data, dict) or data.get("format") != MANIFEST_FORMAT or not isinstance(data.get("command"), str)
-            or not isinstance(data.get("files"), list)):
+    if (
+        not isinstance(data, dict)
+        or data.get("format") != MANIFEST_FORMAT
+        or not isinstance(data.get("command"), str)
+        or not isinstance(data.get("files"), list)
+    ):
         return None
     return data
 
@@ -133,25 +145,38 @@ def _check_own_directory(path: Path, command: str, kind: OutputKind) -> None:
         return  # empty: replacing it deletes nothing
     manifest = read_manifest(path)
     if manifest is None:
-        raise OutputRefused(f"{path} exists and is not {kind.noun} (it has no readable {MANIFEST_FILE}); "
-                            f"{OVERWRITE} replaces it and everything in it")
+        raise OutputRefused(
+            f"{path} exists and is not {kind.noun} (it has no readable {MANIFEST_FILE}); "
+            f"{OVERWRITE} replaces it and everything in it"
+        )
     writer = manifest["command"]
     writer_noun = COMMANDS[writer].noun if writer in COMMANDS else "an output"
     if not kind.replaces_own:
-        raise OutputRefused(f"{path} already holds {writer_noun} (written by `baxter-guard {writer}`); "
-                            f"{kind.noun} is replaced only with {OVERWRITE}")
+        raise OutputRefused(
+            f"{path} already holds {writer_noun} (written by `baxter-guard {writer}`); "
+            f"{kind.noun} is replaced only with {OVERWRITE}"
+        )
     if writer != command:
-        raise OutputRefused(f"{path} is {writer_noun} of `baxter-guard {writer}`, not {kind.noun}; "
-                            f"{OVERWRITE} replaces it")
+        raise OutputRefused(
+            f"{path} is {writer_noun} of `baxter-guard {writer}`, not {kind.noun}; {OVERWRITE} replaces it"
+        )
     strangers = sorted(set(found) - set(map(str, manifest["files"])))
     if strangers:
         more = f" (and {len(strangers) - 1} more)" if len(strangers) > 1 else ""
-        raise OutputRefused(f"{path / strangers[0]}{more} was not written by `baxter-guard {command}`; "
-                            f"{OVERWRITE} replaces {path} and everything in it")
+        raise OutputRefused(
+            f"{path / strangers[0]}{more} was not written by `baxter-guard {command}`; "
+            f"{OVERWRITE} replaces {path} and everything in it"
+        )
 
 
-def check_output(path: PathLike, command: str, *, overwrite: bool = False, inputs: Iterable[PathLike | None] = (),
-                 is_own: Callable[[Path], bool] | None = None) -> None:
+def check_output(
+    path: PathLike,
+    command: str,
+    *,
+    overwrite: bool = False,
+    inputs: Iterable[PathLike | None] = (),
+    is_own: Callable[[Path], bool] | None = None,
+) -> None:
     """Raise OutputRefused when `command` may not write `path` (see the module's rule); `inputs`
     are the paths it reads, `is_own(path)` tells an existing file output of the command's."""
     kind = _kind(command)
@@ -165,8 +190,10 @@ def check_output(path: PathLike, command: str, *, overwrite: bool = False, input
         raise OutputRefused(f"{path}: {e.strerror}") from None
     if stat.S_ISLNK(mode):
         if not overwrite:
-            raise OutputRefused(f"{path} is a symbolic link (to {os.readlink(path)}); nothing is written through a "
-                                f"link: give the path it points to, or {OVERWRITE} to replace the link itself")
+            raise OutputRefused(
+                f"{path} is a symbolic link (to {os.readlink(path)}); nothing is written through a "
+                f"link: give the path it points to, or {OVERWRITE} to replace the link itself"
+            )
         return
     special = _special(mode)
     if special is not None:
@@ -189,8 +216,15 @@ def check_output(path: PathLike, command: str, *, overwrite: bool = False, input
         raise OutputRefused(f"{path} exists and is not {kind.noun}; {OVERWRITE} replaces it")
 
 
-def write_output_file(path: PathLike, text: str, command: str, *, overwrite: bool = False,
-                      inputs: Iterable[PathLike | None] = (), is_own: Callable[[Path], bool] | None = None) -> Path:
+def write_output_file(
+    path: PathLike,
+    text: str,
+    command: str,
+    *,
+    overwrite: bool = False,
+    inputs: Iterable[PathLike | None] = (),
+    is_own: Callable[[Path], bool] | None = None,
+) -> Path:
     """Write the file output `path` of `command` under the rule (check_output's arguments):
     atomically, or with `overwrite` into a device or FIFO in place. Returns `path`."""
     check_output(path, command, overwrite=overwrite, inputs=inputs, is_own=is_own)
@@ -211,8 +245,9 @@ class OutputDirectory(StagedDirectory):
     `commit()` with a manifest listing every file in it; refused (OutputRefused) on creation, and
     again on commit, when the rule does not let `command` replace what is at `path`."""
 
-    def __init__(self, path: PathLike, command: str, *, overwrite: bool = False,
-                 inputs: Iterable[PathLike | None] = ()):
+    def __init__(
+        self, path: PathLike, command: str, *, overwrite: bool = False, inputs: Iterable[PathLike | None] = ()
+    ):
         if not _kind(command).directory:
             raise ValueError(f"`baxter-guard {command}` writes a file, not a directory")
         self.command = command
@@ -228,8 +263,14 @@ class OutputDirectory(StagedDirectory):
         return super().commit()
 
 
-def claim_directory(path: PathLike, command: str, files: Iterable[str], *, overwrite: bool = False,
-                    inputs: Iterable[PathLike | None] = ()) -> Path:
+def claim_directory(
+    path: PathLike,
+    command: str,
+    files: Iterable[str],
+    *,
+    overwrite: bool = False,
+    inputs: Iterable[PathLike | None] = (),
+) -> Path:
     """Make `path` the output directory of a `command` that writes `files` into it as it runs
     (`run -o`: config.toml replaced, results.jsonl appended to): check the rule, create it (with
     `overwrite`, a link or file there is replaced) and write its manifest. Returns `path`."""

@@ -11,8 +11,11 @@ from multiprocessing import Manager
 from typing import Any
 
 
-def run_parallel(jobs: dict[str, tuple[Callable, tuple]], on_update: Callable[[str, str, Any], None] | None = None,
-                 workers: int | None = None) -> dict[str, Any]:
+def run_parallel(
+    jobs: dict[str, tuple[Callable, tuple]],
+    on_update: Callable[[str, str, Any], None] | None = None,
+    workers: int | None = None,
+) -> dict[str, Any]:
     """Run `fn(*args, updates)` for each job name in worker processes; a worker reports with
     `updates.put((name, kind, value))` and `on_update(name, kind, value)` sees it here. Returns
     each job's result by name; a worker's exception is re-raised here."""

@@ -81,8 +81,11 @@ def _rigid(value: Any, what: str) -> np.ndarray:
         raise ValueError(f"{what} must be a 4x4 matrix, got shape {T.shape}")
     T = np.array([[_number(v, f"{what}[{r}][{c}]") for c, v in enumerate(row)] for r, row in enumerate(T)])
     R = T[:3, :3]
-    if (not np.allclose(T[3], [0, 0, 0, 1], atol=RIGID_TOLERANCE)
-            or not np.allclose(R.T @ R, np.eye(3), atol=RIGID_TOLERANCE) or np.linalg.det(R) <= 0):
+    if (
+        not np.allclose(T[3], [0, 0, 0, 1], atol=RIGID_TOLERANCE)
+        or not np.allclose(R.T @ R, np.eye(3), atol=RIGID_TOLERANCE)
+        or np.linalg.det(R) <= 0
+    ):
         raise ValueError(f"{what} is not a rigid transform (rotation with det +1, last row 0 0 0 1): {T.tolist()}")
     return T
 
@@ -102,8 +105,10 @@ def _truth_arms(value: Any, what: str) -> dict[str, dict[str, Any]]:
         d = entry["distance"]
         arms[arm] = {
             "distance": None if d is None else _number(d, f"{what}.{arm}.distance"),
-            **{k: None if entry[k] is None else _vector(entry[k], 3, f"{what}.{arm}.{k}").tolist()
-               for k in ("p_robot", "p_obstacle")},
+            **{
+                k: None if entry[k] is None else _vector(entry[k], 3, f"{what}.{arm}.{k}").tolist()
+                for k in ("p_robot", "p_obstacle")
+            },
         }
     return arms
 
@@ -137,12 +142,21 @@ class RecordingMeta:
         self.fx, self.fy, self.depth_unit_m = float(self.fx), float(self.fy), float(self.depth_unit_m)
         self.cx, self.cy = _number(self.cx, "cx"), _number(self.cy, "cy")
         try:  # the bounds of a configured camera (docs/configuration.md)
-            CameraConfig(width=self.width, height=self.height, fx=self.fx, fy=self.fy, cx=self.cx, cy=self.cy,
-                         depth_unit_m=self.depth_unit_m)
+            CameraConfig(
+                width=self.width,
+                height=self.height,
+                fx=self.fx,
+                fy=self.fy,
+                cx=self.cx,
+                cy=self.cy,
+                depth_unit_m=self.depth_unit_m,
+            )
         except ValidationError as e:
             raise ValueError("; ".join(describe_validation_error(error) for error in e.errors())) from None
         self.T_camera_base = _rigid(self.T_camera_base, "T_camera_base")
-        if not isinstance(self.joint_names, (list, tuple)) or not all(isinstance(n, str) and n for n in self.joint_names):
+        if not isinstance(self.joint_names, (list, tuple)) or not all(
+            isinstance(n, str) and n for n in self.joint_names
+        ):
             raise ValueError(f"joint_names must be a list of non-empty strings, got {self.joint_names!r}")
         duplicates = sorted({n for n in self.joint_names if list(self.joint_names).count(n) > 1})
         if duplicates:
@@ -153,10 +167,19 @@ class RecordingMeta:
 
     def to_json(self) -> dict[str, Any]:
         """The meta.json object, with its format string."""
-        return {"format": FORMAT, "width": self.width, "height": self.height, "fx": self.fx, "fy": self.fy,
-                "cx": self.cx, "cy": self.cy, "depth_unit_m": self.depth_unit_m,
-                "T_camera_base": self.T_camera_base.tolist(), "joint_names": list(self.joint_names),
-                "robot": self.robot}
+        return {
+            "format": FORMAT,
+            "width": self.width,
+            "height": self.height,
+            "fx": self.fx,
+            "fy": self.fy,
+            "cx": self.cx,
+            "cy": self.cy,
+            "depth_unit_m": self.depth_unit_m,
+            "T_camera_base": self.T_camera_base.tolist(),
+            "joint_names": list(self.joint_names),
+            "robot": self.robot,
+        }
 
     @classmethod
     def from_json(cls, data: Any, source: str) -> RecordingMeta:
@@ -177,8 +200,17 @@ class RecordingMeta:
     def camera_config(self, base: CameraConfig | None = None) -> CameraConfig:
         """The recording camera's intrinsics, with the depth range limits of `base` (default: Kinect v1's)."""
         base = base or CameraConfig()
-        return CameraConfig(width=self.width, height=self.height, fx=self.fx, fy=self.fy, cx=self.cx, cy=self.cy,
-                            depth_unit_m=self.depth_unit_m, min_depth_m=base.min_depth_m, max_depth_m=base.max_depth_m)
+        return CameraConfig(
+            width=self.width,
+            height=self.height,
+            fx=self.fx,
+            fy=self.fy,
+            cx=self.cx,
+            cy=self.cy,
+            depth_unit_m=self.depth_unit_m,
+            min_depth_m=base.min_depth_m,
+            max_depth_m=base.max_depth_m,
+        )
 
     def joints_for(self, robot_joint_names: Sequence[str], joints: np.ndarray) -> np.ndarray:
         """A recorded joint vector (joint_names order) reordered into `robot_joint_names` order;
@@ -216,8 +248,9 @@ def read_png(path: Path, dtype: type, shape: tuple[int, int], what: str) -> np.n
         bits = "16" if dtype == np.uint16 else "8"
         raise RecordingError(f"{what}: expected a {bits}-bit grayscale PNG, got {kind} mode {mode}")
     if pixels.shape != shape:
-        raise RecordingError(f"{what}: image is {pixels.shape[1]}x{pixels.shape[0]}, "
-                             f"meta.json says {shape[1]}x{shape[0]}")
+        raise RecordingError(
+            f"{what}: image is {pixels.shape[1]}x{pixels.shape[0]}, meta.json says {shape[1]}x{shape[0]}"
+        )
     if pixels.dtype != dtype:  # Pillow may decode 16-bit PNGs as 32-bit mode "I"
         if pixels.min() < 0 or pixels.max() > np.iinfo(dtype).max:
             raise RecordingError(f"{what}: values outside {np.dtype(dtype).name}")
@@ -242,8 +275,9 @@ class RecordingWriter:
     is refused (OutputRefused) unless `overwrite`, and then replaced at close (`outputs`).
     `command` is the writing command the recording's manifest names."""
 
-    def __init__(self, directory: str | os.PathLike[str], meta: RecordingMeta, overwrite: bool = False,
-                 command: str = "record"):
+    def __init__(
+        self, directory: str | os.PathLike[str], meta: RecordingMeta, overwrite: bool = False, command: str = "record"
+    ):
         if not isinstance(meta, RecordingMeta):
             raise TypeError(f"meta must be a RecordingMeta, got {type(meta).__name__}")
         self.meta = meta
@@ -272,8 +306,10 @@ class RecordingWriter:
         shape = (self.meta.height, self.meta.width)
         if not isinstance(image, np.ndarray) or image.dtype != dtype or image.shape != shape:
             got = f"{image.dtype} {image.shape}" if isinstance(image, np.ndarray) else type(image).__name__
-            raise ValueError(f"{what} must be a {shape} {np.dtype(dtype).name} array (meta {self.meta.width}x"
-                             f"{self.meta.height}), got {got}")
+            raise ValueError(
+                f"{what} must be a {shape} {np.dtype(dtype).name} array (meta {self.meta.width}x"
+                f"{self.meta.height}), got {got}"
+            )
         return image
 
     def _same_as_first(self, given: bool, seen: bool | None, what: str) -> bool:
@@ -281,8 +317,14 @@ class RecordingWriter:
             raise ValueError(f"frame {len(self)}: {what} must be given for every frame or for none")
         return given
 
-    def add(self, t: float, depth: np.ndarray, joints: np.ndarray,
-            truth_labels: np.ndarray | None = None, truth_arms: dict | None = None) -> int:
+    def add(
+        self,
+        t: float,
+        depth: np.ndarray,
+        joints: np.ndarray,
+        truth_labels: np.ndarray | None = None,
+        truth_arms: dict | None = None,
+    ) -> int:
         """Append a frame: t seconds (not before the previous frame's), depth (H, W) uint16 in
         depth units, joints in meta.joint_names order; optional true labels (H, W) uint8 and
         true arm distances (truth.jsonl `arms`, base frame). Returns the frame's index."""
@@ -298,7 +340,9 @@ class RecordingWriter:
         if labels_given:
             truth_labels = self._image(truth_labels, np.uint8, f"frame {index}: truth_labels")
             if truth_labels.max() > LABEL_OTHER:
-                raise ValueError(f"frame {index}: truth_labels has code {truth_labels.max()}, codes are 0..{LABEL_OTHER}")
+                raise ValueError(
+                    f"frame {index}: truth_labels has code {truth_labels.max()}, codes are 0..{LABEL_OTHER}"
+                )
         arms = _truth_arms(truth_arms, f"frame {index}: truth_arms") if arms_given else None
 
         if labels_given and self._with_truth_labels is None:
@@ -306,8 +350,9 @@ class RecordingWriter:
         write_png(self._stage.path / frame_file(DEPTH_DIR, index), depth)
         if labels_given:
             write_png(self._stage.path / frame_file(TRUTH_DIR, index), truth_labels)
-        self._frame_lines.append(json.dumps(
-            {"index": index, "t": t, "depth": frame_file(DEPTH_DIR, index), "joints": q.tolist()}))
+        self._frame_lines.append(
+            json.dumps({"index": index, "t": t, "depth": frame_file(DEPTH_DIR, index), "joints": q.tolist()})
+        )
         if arms_given:
             self._truth_lines.append(json.dumps({"index": index, "arms": arms}))
         self._with_truth_labels, self._with_truth_arms, self._last_t = labels_given, arms_given, t
@@ -434,8 +479,10 @@ class Recording:
         if truth_labels:
             for entry in entries:
                 if not (directory / frame_file(TRUTH_DIR, entry.index)).is_file():
-                    raise RecordingError(f"{directory / frame_file(TRUTH_DIR, entry.index)} (frame {entry.index}, "
-                                         f"{FRAMES_FILE} line {entry.line}): missing; {TRUTH_DIR}/ needs one per frame")
+                    raise RecordingError(
+                        f"{directory / frame_file(TRUTH_DIR, entry.index)} (frame {entry.index}, "
+                        f"{FRAMES_FILE} line {entry.line}): missing; {TRUTH_DIR}/ needs one per frame"
+                    )
         return cls(directory, meta, entries, truth_labels)
 
     @staticmethod
@@ -469,11 +516,15 @@ class Recording:
         count = 0
         for number, data in _jsonl(path):
             if count >= len(entries):
-                raise RecordingError(f"{path} line {number}: more lines than the {len(entries)} frames of {FRAMES_FILE}")
+                raise RecordingError(
+                    f"{path} line {number}: more lines than the {len(entries)} frames of {FRAMES_FILE}"
+                )
             entry = entries[count]
             try:
                 if data.get("index") != entry.index:
-                    raise ValueError(f"index {data.get('index')!r}, expected {entry.index} (one line per frame, in order)")
+                    raise ValueError(
+                        f"index {data.get('index')!r}, expected {entry.index} (one line per frame, in order)"
+                    )
                 entry.truth_arms = _truth_arms(data.get("arms"), "arms")
             except ValueError as e:
                 raise RecordingError(f"{path} line {number}: {e}") from None
@@ -501,13 +552,16 @@ class Recording:
         entry = self._entries[i]
         shape = (self.meta.height, self.meta.width)
         where = f"({FRAMES_FILE} line {entry.line})"
-        depth = read_png(self.directory / entry.depth_file, np.uint16, shape,
-                         f"{self.directory / entry.depth_file} {where}")
+        depth = read_png(
+            self.directory / entry.depth_file, np.uint16, shape, f"{self.directory / entry.depth_file} {where}"
+        )
         truth_labels = None
         if self._truth_labels:
             path = self.directory / frame_file(TRUTH_DIR, entry.index)
             truth_labels = read_png(path, np.uint8, shape, f"{path} (frame {entry.index})")
-        return FrameRecord(entry.index, entry.t, depth, entry.joints.copy(), truth_labels, copy.deepcopy(entry.truth_arms))
+        return FrameRecord(
+            entry.index, entry.t, depth, entry.joints.copy(), truth_labels, copy.deepcopy(entry.truth_arms)
+        )
 
     def __iter__(self) -> Iterator[FrameRecord]:
         return (self.frame(i) for i in range(len(self._entries)))

@@ -16,8 +16,7 @@ from .camera import invert_transform
 from .config import GuardConfig, config_from_dict, dump_config
 from .guard import Guard
 from .outputs import OutputDirectory
-from .recording import (META_FILE, FrameRecord, Recording, RecordingError, frame_file,
-                        write_png)
+from .recording import META_FILE, FrameRecord, Recording, RecordingError, frame_file, write_png
 from .result import ARMS, FrameResult
 from .robot import load_robot
 
@@ -26,35 +25,63 @@ RESULTS_FILE, CONFIG_FILE, LABELS_DIR = "results.jsonl", "config.toml", "labels"
 # Every method by name: what it is, and the configuration changes that select it. The guard method
 # is the default; "guard-…" rows switch one of its rules off (the evaluation's ablations).
 METHODS: dict[str, tuple[str, dict[str, dict]]] = {
-    "guard": ("the paper's stages measured point by point against the learned sphere model (default)",
-              {"method": {"name": "guard"}}),
-    "paper-quantile": ("the paper's eq. 9-12 with eq. 10's raw radius the configured quantile (0.75)",
-                       {"method": {"name": "proposed"}}),
-    "paper": ("the paper's eq. 9-12 exactly, eq. 10's raw radius the max distance",
-              {"method": {"name": "proposed"}, "sphere_model": {"radius_quantile": 1.0}}),
-    "previous": ("the paper's ref. [15]: a fixed-radius neighbourhood of the skeleton is robot",
-                 {"method": {"name": "previous"}}),
+    "guard": (
+        "the paper's stages measured point by point against the learned sphere model (default)",
+        {"method": {"name": "guard"}},
+    ),
+    "paper-quantile": (
+        "the paper's eq. 9-12 with eq. 10's raw radius the configured quantile (0.75)",
+        {"method": {"name": "proposed"}},
+    ),
+    "paper": (
+        "the paper's eq. 9-12 exactly, eq. 10's raw radius the max distance",
+        {"method": {"name": "proposed"}, "sphere_model": {"radius_quantile": 1.0}},
+    ),
+    "previous": (
+        "the paper's ref. [15]: a fixed-radius neighbourhood of the skeleton is robot",
+        {"method": {"name": "previous"}},
+    ),
     "previous-large": ("ref. [15] with the ROI radius doubled (the paper's Table 1)", {"method": {"name": "previous"}}),
-    "guard-eq12-obstacles": ("guard, obstacles by superpixel mean to the axis (eq. 12)",
-                             {"method": {"name": "guard"}, "obstacles": {"surface_obstacles": False}}),
-    "guard-no-refine": ("guard, robot superpixels not refined against the envelopes",
-                        {"method": {"name": "guard"}, "self_identification": {"refine_robot": False}}),
-    "guard-eq11-object": ("guard, the object to operate by eq. 11 alone (no contact rule)",
-                          {"method": {"name": "guard"}, "obstacles": {"object_contact": False}}),
-    "guard-no-occlusion-prior": ("guard, unseen spheres keep radius 0",
-                                 {"method": {"name": "guard"}, "sphere_model": {"occlusion_prior": False}}),
-    "guard-unseeded-spheres": ("guard, spheres filtered from radius 0 (eq. 10 as printed)",
-                               {"method": {"name": "guard"}, "sphere_model": {"seed_first_update": False}}),
-    "guard-cold-start": ("guard, the first frame's k-means capped at max_iterations like every other frame",
-                         {"method": {"name": "guard"}, "superpixels": {"seed_iterations": 10}}),
-    "guard-nearest-envelope": ("guard, robot points released by their nearest sphere's envelope alone",
-                               {"method": {"name": "guard"}, "self_identification": {"release_outside_union": False}}),
-    "guard-object-absorbed": ("guard, what a robot superpixel absorbs beyond the end-effector stays robot",
-                              {"method": {"name": "guard"}, "obstacles": {"object_beyond_tool": False}}),
-    "guard-uncarved": ("guard, spheres measured without free-space carving",
-                       {"method": {"name": "guard"}, "collision": {"carve_free_space": False}}),
-    "guard-filtered-distance": ("guard, the filtered pair of eq. 13 alone is reported",
-                                {"method": {"name": "guard"}, "collision": {"conservative": False}}),
+    "guard-eq12-obstacles": (
+        "guard, obstacles by superpixel mean to the axis (eq. 12)",
+        {"method": {"name": "guard"}, "obstacles": {"surface_obstacles": False}},
+    ),
+    "guard-no-refine": (
+        "guard, robot superpixels not refined against the envelopes",
+        {"method": {"name": "guard"}, "self_identification": {"refine_robot": False}},
+    ),
+    "guard-eq11-object": (
+        "guard, the object to operate by eq. 11 alone (no contact rule)",
+        {"method": {"name": "guard"}, "obstacles": {"object_contact": False}},
+    ),
+    "guard-no-occlusion-prior": (
+        "guard, unseen spheres keep radius 0",
+        {"method": {"name": "guard"}, "sphere_model": {"occlusion_prior": False}},
+    ),
+    "guard-unseeded-spheres": (
+        "guard, spheres filtered from radius 0 (eq. 10 as printed)",
+        {"method": {"name": "guard"}, "sphere_model": {"seed_first_update": False}},
+    ),
+    "guard-cold-start": (
+        "guard, the first frame's k-means capped at max_iterations like every other frame",
+        {"method": {"name": "guard"}, "superpixels": {"seed_iterations": 10}},
+    ),
+    "guard-nearest-envelope": (
+        "guard, robot points released by their nearest sphere's envelope alone",
+        {"method": {"name": "guard"}, "self_identification": {"release_outside_union": False}},
+    ),
+    "guard-object-absorbed": (
+        "guard, what a robot superpixel absorbs beyond the end-effector stays robot",
+        {"method": {"name": "guard"}, "obstacles": {"object_beyond_tool": False}},
+    ),
+    "guard-uncarved": (
+        "guard, spheres measured without free-space carving",
+        {"method": {"name": "guard"}, "collision": {"carve_free_space": False}},
+    ),
+    "guard-filtered-distance": (
+        "guard, the filtered pair of eq. 13 alone is reported",
+        {"method": {"name": "guard"}, "collision": {"conservative": False}},
+    ),
 }
 MAIN_METHODS = ("guard", "paper-quantile", "paper", "previous", "previous-large")
 
@@ -77,8 +104,10 @@ def recording_guard(recording: Recording, config: GuardConfig) -> Guard:
     `config` is the effective one, camera included."""
     meta = recording.meta
     if meta.robot != config.robot.name:
-        raise RecordingError(f"{recording.directory / META_FILE}: recorded robot is '{meta.robot}' but the "
-                             f"configuration's robot is '{config.robot.name}' (set [robot] name in the configuration)")
+        raise RecordingError(
+            f"{recording.directory / META_FILE}: recorded robot is '{meta.robot}' but the "
+            f"configuration's robot is '{config.robot.name}' (set [robot] name in the configuration)"
+        )
     robot = load_robot(config.robot, config.skeleton.spacing_m)
     try:
         meta.joints_for(robot.joint_names, np.zeros(len(meta.joint_names)))
@@ -152,5 +181,11 @@ def replay(
         write_text_atomic(stage.path / RESULTS_FILE, "\n".join(lines) + "\n")
         write_text_atomic(stage.path / CONFIG_FILE, dump_config(guard.config))
     median_ms = float(np.median(totals_ms))
-    return {"frames": len(lines), "median_ms": median_ms, "fps": 1000.0 / median_ms if median_ms > 0 else float("inf"),
-            "wall_s": time.perf_counter() - start, "method": method, "output": str(Path(out_dir))}
+    return {
+        "frames": len(lines),
+        "median_ms": median_ms,
+        "fps": 1000.0 / median_ms if median_ms > 0 else float("inf"),
+        "wall_s": time.perf_counter() - start,
+        "method": method,
+        "output": str(Path(out_dir)),
+    }

@@ -27,7 +27,9 @@ def example_robot_data_share() -> Path:
     try:
         dist = importlib.metadata.distribution("example-robot-data")
     except importlib.metadata.PackageNotFoundError:
-        raise RobotFilesError("the example-robot-data package is not installed (pip install example-robot-data)") from None
+        raise RobotFilesError(
+            "the example-robot-data package is not installed (pip install example-robot-data)"
+        ) from None
     share = Path(str(dist.locate_file("cmeel.prefix/share")))
     if not (share / "example-robot-data").is_dir():
         raise RobotFilesError(f"example-robot-data is installed but has no robots under {share}/example-robot-data")

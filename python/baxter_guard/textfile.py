@@ -21,5 +21,7 @@ def read_text(path: str | os.PathLike[str], what: str, error: type[Exception]) -
         if data.startswith(UTF16_BOMS):
             raise error(f"{what} is UTF-16 text (it starts with a UTF-16 byte-order mark); save it as UTF-8") from None
         line = data.count(b"\n", 0, e.start) + 1
-        raise error(f"{what} is not UTF-8 text: byte 0x{data[e.start]:02x} on line {line} (offset {e.start}) "
-                    "cannot be decoded; is it a binary file?") from None
+        raise error(
+            f"{what} is not UTF-8 text: byte 0x{data[e.start]:02x} on line {line} (offset {e.start}) "
+            "cannot be decoded; is it a binary file?"
+        ) from None

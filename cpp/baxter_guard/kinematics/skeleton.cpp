@@ -43,7 +43,8 @@ SkeletonModel::SkeletonModel(const RobotModel& robot, SkeletonDefinition definit
   for (int arm = 0; arm < 2; ++arm) {
     const Eigen::Vector3d& a = definition_.end_effector_approach[static_cast<std::size_t>(arm)];
     if (!a.allFinite())
-      throw std::invalid_argument(std::string(arm == 0 ? "left" : "right") + " end-effector approach axis is not finite");
+      throw std::invalid_argument(std::string(arm == 0 ? "left" : "right") +
+                                  " end-effector approach axis is not finite");
     approach_[static_cast<std::size_t>(arm)] = a.norm() > 0 ? Eigen::Vector3d(a.normalized()) : Eigen::Vector3d::Zero();
   }
 }

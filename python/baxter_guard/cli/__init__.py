@@ -2,8 +2,21 @@
 
 from __future__ import annotations
 
-from baxter_guard.cli import (bench, calibrate, config_cmd, demo, evaluate, fakenect_dump, record, replay, run,  # noqa: F401
-                              simulate, sources, systemd_unit, version)  # (they register on app)
+from baxter_guard.cli import (
+    bench,
+    calibrate,
+    config_cmd,
+    demo,
+    evaluate,
+    fakenect_dump,
+    record,
+    replay,
+    run,  # noqa: F401
+    simulate,
+    sources,
+    systemd_unit,
+    version,
+)  # (they register on app)
 from baxter_guard.cli.app import app
 
 

@@ -28,7 +28,8 @@ def is_bench_file(path: Path) -> bool:
 def bench(
     frames: int = typer.Option(300, "--frames", "-n", min=1, help="Frames for the C++ core."),
     baseline_frames: int = typer.Option(
-        10, "--baseline-frames", min=1, help="Frames for each (slow) baseline: numpy reference, PCL primitives."),
+        10, "--baseline-frames", min=1, help="Frames for each (slow) baseline: numpy reference, PCL primitives."
+    ),
     json_path: Path = typer.Option(None, "--json", help="Write the results as JSON here."),
     config: Path = typer.Option(None, "--config", "-c", help="TOML or YAML configuration file."),
     overwrite: OverwriteOption = False,
@@ -50,12 +51,16 @@ def bench(
         raise fail(str(e)) from None
     robot = load_robot(effective.robot, effective.skeleton.spacing_m)
     with Progress(console=console, transient=True) as bar:
-        tasks = {"core": bar.add_task(f"C++ core ({effective.method.name})", total=frames),
-                 "core_paper": bar.add_task("C++ core (paper's eq. 9-12)", total=frames),
-                 "reference_numpy": bar.add_task("numpy reference", total=baseline_frames),
-                 "pcl_primitives": bar.add_task("PCL primitives", total=baseline_frames)}
+        tasks = {
+            "core": bar.add_task(f"C++ core ({effective.method.name})", total=frames),
+            "core_paper": bar.add_task("C++ core (paper's eq. 9-12)", total=frames),
+            "reference_numpy": bar.add_task("numpy reference", total=baseline_frames),
+            "pcl_primitives": bar.add_task("PCL primitives", total=baseline_frames),
+        }
         results = run_bench(robot, effective, frames, baseline_frames, progress=lambda name: bar.advance(tasks[name]))
-    table = Table(title=f"per-frame time, ms ({results['valid_points']} valid points, {results['roi_points']} in the ROI)")
+    table = Table(
+        title=f"per-frame time, ms ({results['valid_points']} valid points, {results['roi_points']} in the ROI)"
+    )
     table.add_column("stage")
     for name in results["methods"]:
         table.add_column(name, justify="right")

@@ -76,8 +76,14 @@ def calibrate_command(
     except CalibrationError as e:
         raise fail(f"{pairs}: {e}") from None
     try:
-        write_output_file(output, json.dumps(result.to_json(), indent=2) + "\n", "calibrate", overwrite=overwrite,
-                          inputs=(pairs,), is_own=is_calibration_file)
+        write_output_file(
+            output,
+            json.dumps(result.to_json(), indent=2) + "\n",
+            "calibrate",
+            overwrite=overwrite,
+            inputs=(pairs,),
+            is_own=is_calibration_file,
+        )
     except OutputRefused as e:
         raise fail(str(e)) from None
     except OSError as e:
@@ -92,13 +98,16 @@ def calibrate_command(
     table.add_column("residual (mm)", justify="right")
     for i in shown:
         style = "bold" if i == worst else None
-        table.add_row(str(i), ", ".join(f"{v:.3f}" for v in points_base[i]), f"{result.residuals_m[i] * 1e3:.2f}",
-                      style=style)
+        table.add_row(
+            str(i), ", ".join(f"{v:.3f}" for v in points_base[i]), f"{result.residuals_m[i] * 1e3:.2f}", style=style
+        )
     console.print(table)
     if count > MAX_TABLE_ROWS:
         above = int(np.count_nonzero(result.residuals_m > RMS_WARNING_M))
-        console.print(f"{count} pairs ({count - MAX_TABLE_ROWS} not shown): median residual "
-                      f"{np.median(result.residuals_m) * 1e3:.2f} mm, {above} above {RMS_WARNING_M * 1e3:.0f} mm")
+        console.print(
+            f"{count} pairs ({count - MAX_TABLE_ROWS} not shown): median residual "
+            f"{np.median(result.residuals_m) * 1e3:.2f} mm, {above} above {RMS_WARNING_M * 1e3:.0f} mm"
+        )
     console.print(f"RMS: {result.rms_m * 1e3:.2f} mm")
     if result.rms_m > RMS_WARNING_M:
         console.print(

@@ -22,26 +22,55 @@ def _metres(value: float | None) -> str:
 
 def summary_table(summary: dict) -> Table:
     table = Table(title="closed-loop scenarios")
-    for column in ("scenario", "method", "expect", "met", "min true d (m)", "avoided", "max EE error (mm)", "restore (s)",
-                   "detection", "perception fps"):
+    for column in (
+        "scenario",
+        "method",
+        "expect",
+        "met",
+        "min true d (m)",
+        "avoided",
+        "max EE error (mm)",
+        "restore (s)",
+        "detection",
+        "perception fps",
+    ):
         table.add_column(column, justify="left" if column in ("scenario", "method", "expect", "avoided") else "right")
     for name, s in summary["scenarios"].items():
         arms = s["arms"]
-        met = "yes" if s["expectation_met"] else "[red]no: " + ", ".join(e for e, ok in s["expectations"].items() if not ok) + "[/]"
+        met = (
+            "yes"
+            if s["expectation_met"]
+            else "[red]no: " + ", ".join(e for e, ok in s["expectations"].items() if not ok) + "[/]"
+        )
         targeted = s["obstacle_arms"]
-        min_true = (_metres(arms[targeted[0]]["min_true_distance_m"]) if len(targeted) == 1 else
-                    " / ".join(f"{arm[0].upper()} {_metres(arms[arm]['min_true_distance_m'])}" for arm in targeted))
-        table.add_row(name, s["method"], s["expect"], met, min_true,
-                      ", ".join(arm for arm, a in arms.items() if a["avoided"]) or "none",
-                      f"{1000 * s['max_end_effector_error_m']:.1f}", _metres(s["restore_time_s"]),
-                      f"{100 * s['detection_accuracy']:.0f} %", f"{s['perception_fps']:.0f}")
+        min_true = (
+            _metres(arms[targeted[0]]["min_true_distance_m"])
+            if len(targeted) == 1
+            else " / ".join(f"{arm[0].upper()} {_metres(arms[arm]['min_true_distance_m'])}" for arm in targeted)
+        )
+        table.add_row(
+            name,
+            s["method"],
+            s["expect"],
+            met,
+            min_true,
+            ", ".join(arm for arm, a in arms.items() if a["avoided"]) or "none",
+            f"{1000 * s['max_end_effector_error_m']:.1f}",
+            _metres(s["restore_time_s"]),
+            f"{100 * s['detection_accuracy']:.0f} %",
+            f"{s['perception_fps']:.0f}",
+        )
     return table
 
 
 @app.command()
 def demo(
-    output: Annotated[Path, typer.Option("--output", "-o", help="Folder for summary.json, plots, animations and config.")] = Path("demo-output"),
-    scenarios: Annotated[Optional[list[str]], typer.Option("--scenario", "-s", help="Scenario to run (repeatable; default: all).")] = None,
+    output: Annotated[
+        Path, typer.Option("--output", "-o", help="Folder for summary.json, plots, animations and config.")
+    ] = Path("demo-output"),
+    scenarios: Annotated[
+        Optional[list[str]], typer.Option("--scenario", "-s", help="Scenario to run (repeatable; default: all).")
+    ] = None,
     config: Annotated[Optional[Path], typer.Option("--config", "-c", help="TOML or YAML configuration file.")] = None,
     overwrite: OverwriteOption = False,
 ) -> None:
@@ -74,8 +103,10 @@ def demo(
             if abs(step.t - round(step.t)) < 1e-6:  # a status line per simulated second
                 for arm in SCENARIOS[name].arms:
                     d, truth = step.reported[arm], step.true_distance[arm]
-                    bar.console.print(f"  {name} t={step.t:4.1f} s  {arm}: perceived {_metres(d)} m, true {_metres(truth)} m, "
-                                      f"EE error {1000 * step.ee_error[arm]:.1f} mm, avoiding: {step.avoiding[arm]}")
+                    bar.console.print(
+                        f"  {name} t={step.t:4.1f} s  {arm}: perceived {_metres(d)} m, true {_metres(truth)} m, "
+                        f"EE error {1000 * step.ee_error[arm]:.1f} mm, avoiding: {step.avoiding[arm]}"
+                    )
 
         try:
             with OutputDirectory(output, "demo", overwrite=overwrite, inputs=(config,)) as stage:

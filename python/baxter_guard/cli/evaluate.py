@@ -41,21 +41,46 @@ def results_table(results: dict) -> Table:
         table.add_column(column, justify="left" if column == "method" else "right")
     for name, m in results["methods"].items():
         error = m["median_distance_error_m"]
-        table.add_row(name, _percent(m["detection_accuracy"]), _percent(m["robot_iou"]),
-                      f"{m['unnecessary_avoidance']} / {m['scenes_needing_no_avoidance']} scenes",
-                      "n/a" if error is None else f"{1000 * error:.1f} mm", f"{m['fps']:.1f}" if m["fps"] else "n/a")
+        table.add_row(
+            name,
+            _percent(m["detection_accuracy"]),
+            _percent(m["robot_iou"]),
+            f"{m['unnecessary_avoidance']} / {m['scenes_needing_no_avoidance']} scenes",
+            "n/a" if error is None else f"{1000 * error:.1f} mm",
+            f"{m['fps']:.1f}" if m["fps"] else "n/a",
+        )
     return table
 
 
 @app.command("evaluate")
 def evaluate_command(
-    output: Annotated[Path, typer.Option("--output", "-o", help="Folder for results.json, figures and recordings.")] = Path("evaluation"),
-    scenes: Annotated[Optional[list[str]], typer.Option("--scenes", "-s", help="Scenes to run (repeatable; default: all).")] = None,
-    frames: Annotated[Optional[int], typer.Option("--frames", "-n", min=2, help="Frames per scene (default: each scene's own).")] = None,
+    output: Annotated[
+        Path, typer.Option("--output", "-o", help="Folder for results.json, figures and recordings.")
+    ] = Path("evaluation"),
+    scenes: Annotated[
+        Optional[list[str]], typer.Option("--scenes", "-s", help="Scenes to run (repeatable; default: all).")
+    ] = None,
+    frames: Annotated[
+        Optional[int], typer.Option("--frames", "-n", min=2, help="Frames per scene (default: each scene's own).")
+    ] = None,
     seed: Annotated[int, typer.Option(help="Seed of the scenes' free parameters and of the sensor noise.")] = 0,
-    methods: Annotated[Optional[list[str]], typer.Option("--methods", "-m", help="Methods to score (repeatable; default: all, the ablation rows included).")] = None,
-    kinect_data: Annotated[Optional[Path], typer.Option(help="Folder of real Kinect v1 recordings for the composited scenes (default: $BAXTER_GUARD_KINECT_DATA; without it those scenes are left out).")] = None,
-    recordings: Annotated[Optional[Path], typer.Option(help="Use the recordings in this folder (one sub-folder per scene) instead of simulating.")] = None,
+    methods: Annotated[
+        Optional[list[str]],
+        typer.Option(
+            "--methods", "-m", help="Methods to score (repeatable; default: all, the ablation rows included)."
+        ),
+    ] = None,
+    kinect_data: Annotated[
+        Optional[Path],
+        typer.Option(
+            help="Folder of real Kinect v1 recordings for the composited scenes (default: "
+            "$BAXTER_GUARD_KINECT_DATA; without it those scenes are left out)."
+        ),
+    ] = None,
+    recordings: Annotated[
+        Optional[Path],
+        typer.Option(help="Use the recordings in this folder (one sub-folder per scene) instead of simulating."),
+    ] = None,
     config: Annotated[Optional[Path], typer.Option("--config", "-c", help="TOML or YAML configuration.")] = None,
     overwrite: OverwriteOption = False,
 ) -> None:
@@ -96,10 +121,14 @@ def evaluate_command(
     if unknown:
         raise fail(f"unknown scene(s) {', '.join(unknown)}; known scenes: {', '.join(SCENES)}")
     if not has_real_data and any(s in COMPOSITED_SCENES for s in chosen):
-        raise fail(f"scenes {', '.join(s for s in chosen if s in COMPOSITED_SCENES)} need real Kinect v1 data: "
-                   f"--kinect-data DIR or {KINECT_DATA_ENV}")
+        raise fail(
+            f"scenes {', '.join(s for s in chosen if s in COMPOSITED_SCENES)} need real Kinect v1 data: "
+            f"--kinect-data DIR or {KINECT_DATA_ENV}"
+        )
     if not scenes and not has_real_data:
-        console.print(f"left out {', '.join(COMPOSITED_SCENES)}: no real Kinect v1 data (--kinect-data or {KINECT_DATA_ENV})")
+        console.print(
+            f"left out {', '.join(COMPOSITED_SCENES)}: no real Kinect v1 data (--kinect-data or {KINECT_DATA_ENV})"
+        )
     chosen_methods = methods or list(METHODS)
     unknown = [m for m in chosen_methods if m not in METHODS]
     if unknown:
@@ -117,10 +146,15 @@ def evaluate_command(
             with frame_progress() as bar:
                 from baxter_guard.recording import Recording
 
-                tasks = {s: bar.add_task(f"{s} x {len(chosen_methods)} methods", total=len(Recording.open(p)) * len(chosen_methods))
-                         for s, p in found.items()}
-                results = evaluate_recordings(found, effective, stage.path, tuple(chosen_methods),
-                                              progress=lambda s: bar.advance(tasks[s]))
+                tasks = {
+                    s: bar.add_task(
+                        f"{s} x {len(chosen_methods)} methods", total=len(Recording.open(p)) * len(chosen_methods)
+                    )
+                    for s, p in found.items()
+                }
+                results = evaluate_recordings(
+                    found, effective, stage.path, tuple(chosen_methods), progress=lambda s: bar.advance(tasks[s])
+                )
     except (RecordingError, ValueError, FileNotFoundError, OutputRefused) as e:
         raise fail(str(e)) from None
     console.print(results_table(results))
@@ -134,5 +168,11 @@ def _simulate_all(scenes: list[str], folder: Path, config, frames: int | None, s
 
     with frame_progress() as bar:
         tasks = {s: bar.add_task(f"simulating {s}", total=frames or SCENES[s].default_frames) for s in scenes}
-        return simulate_scenes(scenes, folder, config, frames, seed,
-                               on_update=lambda s, kind, value: bar.update(tasks[s], completed=value[0], total=value[1]))
+        return simulate_scenes(
+            scenes,
+            folder,
+            config,
+            frames,
+            seed,
+            on_update=lambda s, kind, value: bar.update(tasks[s], completed=value[0], total=value[1]),
+        )

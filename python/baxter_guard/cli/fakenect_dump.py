@@ -15,10 +15,19 @@ from baxter_guard.cli.overwrite import OverwriteOption
 
 @app.command("fakenect-dump")
 def fakenect_dump_command(
-    recording: Annotated[Path, typer.Argument(help="Recording directory (640x480).", metavar="DIR", show_default=False)],
-    output: Annotated[Path, typer.Option("--output", "-o", help="Dump directory to write (replaces an earlier dump; "
-                                         "anything else there only with --overwrite).", metavar="DUMP",
-                                         show_default=False)],
+    recording: Annotated[
+        Path, typer.Argument(help="Recording directory (640x480).", metavar="DIR", show_default=False)
+    ],
+    output: Annotated[
+        Path,
+        typer.Option(
+            "--output",
+            "-o",
+            help="Dump directory to write (replaces an earlier dump; anything else there only with --overwrite).",
+            metavar="DUMP",
+            show_default=False,
+        ),
+    ],
     overwrite: OverwriteOption = False,
 ) -> None:
     """Convert a recording's depth to the Kinect v1's raw 11-bit values and write it as a fakenect
@@ -39,8 +48,9 @@ def fakenect_dump_command(
         source = Recording.open(recording)
         with Progress(*columns, console=console, transient=True, disable=not console.is_terminal) as bar:
             task = bar.add_task("dump", total=len(source))
-            summary = write_dump(source, output, on_frame=lambda i: bar.update(task, completed=i + 1),
-                                 overwrite=overwrite)
+            summary = write_dump(
+                source, output, on_frame=lambda i: bar.update(task, completed=i + 1), overwrite=overwrite
+            )
     except (ValueError, FileExistsError) as e:  # RecordingError is a ValueError, OutputRefused a FileExistsError
         raise fail(str(e)) from None
     except OSError as e:

@@ -26,12 +26,18 @@ class FreenectDepthName(str, Enum):
     raw = "raw"
 
 
-SOURCE_HELP = ("Where depth frames come from: openni2 (PrimeSense/Xtion, .oni files), freenect (Kinect v1 through "
-               "libfreenect), ros (a sensor_msgs/Image topic). `baxter-guard sources` shows what works here.")
+SOURCE_HELP = (
+    "Where depth frames come from: openni2 (PrimeSense/Xtion, .oni files), freenect (Kinect v1 through "
+    "libfreenect), ros (a sensor_msgs/Image topic). `baxter-guard sources` shows what works here."
+)
 DeviceIndexOption = Annotated[int, typer.Option(min=0, help="libfreenect device index for --source freenect.")]
-FreenectDepthOption = Annotated[FreenectDepthName, typer.Option(
-    help="--source freenect depth: mm (libfreenect converts with the Kinect's factory calibration) or raw (11-bit, "
-         "converted by the nominal Kinect model; the only mode fakenect replays).")]
+FreenectDepthOption = Annotated[
+    FreenectDepthName,
+    typer.Option(
+        help="--source freenect depth: mm (libfreenect converts with the Kinect's factory calibration) or raw (11-bit, "
+        "converted by the nominal Kinect model; the only mode fakenect replays)."
+    ),
+]
 FREENECT_SIZE = (640, 480)
 DEVICE_LABELS = {FrameSourceName.openni2: "OpenNI2", FrameSourceName.freenect: "libfreenect"}
 
@@ -65,8 +71,10 @@ def open_device(source: FrameSourceName, camera, uri: str, device_index: int, fr
         return _core.OpenNI2Source(uri, options, log_source_state(DEVICE_LABELS[source]))
     if source is FrameSourceName.freenect:
         if (camera.width, camera.height) != FREENECT_SIZE or camera.fps != 30:
-            raise ValueError(f"--source freenect delivers 640x480 at 30 fps; the configuration's camera is "
-                             f"{camera.width}x{camera.height} at {camera.fps} fps (camera.width/height/fps)")
+            raise ValueError(
+                f"--source freenect delivers 640x480 at 30 fps; the configuration's camera is "
+                f"{camera.width}x{camera.height} at {camera.fps} fps (camera.width/height/fps)"
+            )
         options = _core.FreenectOptions()
         options.device_index = device_index
         options.depth = _core.FreenectDepth.RAW if freenect_depth is FreenectDepthName.raw else _core.FreenectDepth.MM
@@ -74,8 +82,14 @@ def open_device(source: FrameSourceName, camera, uri: str, device_index: int, fr
     return None
 
 
-def load_live_setup(config: Path | None, calibration: Path, source: FrameSourceName, uri: str, device_index: int = 0,
-                    freenect_depth: FreenectDepthName = FreenectDepthName.mm):
+def load_live_setup(
+    config: Path | None,
+    calibration: Path,
+    source: FrameSourceName,
+    uri: str,
+    device_index: int = 0,
+    freenect_depth: FreenectDepthName = FreenectDepthName.mm,
+):
     """The effective configuration, the robot, T_camera_base and (for a device source) the
     unopened device, or a CLI error naming what is wrong."""
     from baxter_guard.calibration import CalibrationError, load_calibration
@@ -86,8 +100,10 @@ def load_live_setup(config: Path | None, calibration: Path, source: FrameSourceN
     except ConfigError as e:
         raise fail(str(e)) from None
     if not calibration.is_file():
-        raise fail(f"calibration file {calibration} not found (write one with `baxter-guard calibrate PAIRS.csv -o "
-                   f"{calibration}` or pass --calibration)")
+        raise fail(
+            f"calibration file {calibration} not found (write one with `baxter-guard calibrate PAIRS.csv -o "
+            f"{calibration}` or pass --calibration)"
+        )
     try:
         T_camera_base = load_calibration(calibration).T_camera_base
         robot = load_robot(effective.robot, effective.skeleton.spacing_m)
@@ -97,8 +113,17 @@ def load_live_setup(config: Path | None, calibration: Path, source: FrameSourceN
     return effective, robot, T_camera_base, device
 
 
-def connect_live(effective, robot, source: FrameSourceName, depth_topic: str, device, ignore_joint, json_logs: bool,
-                 command: bool = False, arm_joints: dict | None = None):
+def connect_live(
+    effective,
+    robot,
+    source: FrameSourceName,
+    depth_topic: str,
+    device,
+    ignore_joint,
+    json_logs: bool,
+    command: bool = False,
+    arm_joints: dict | None = None,
+):
     """The ROS node, bridge and frame source of a live run; a CLI error without a ROS master or with a
     ROS_MASTER_URI that is not a URI."""
     from baxter_guard.daemon.logs import configure_logging
@@ -114,6 +139,12 @@ def connect_live(effective, robot, source: FrameSourceName, depth_topic: str, de
         raise fail(f"no ROS master at {master_uri()} (start roscore or set ROS_MASTER_URI)")
     init_node()
     configure_logging(json_logs)  # after rospy's own logging set-up
-    bridge = RosBridge(robot.joint_names, effective.camera, depth_topic=depth_topic if source is FrameSourceName.ros else None,
-                       ignored_joints=sorted(ignored), command=command, arm_joints=arm_joints or {})
+    bridge = RosBridge(
+        robot.joint_names,
+        effective.camera,
+        depth_topic=depth_topic if source is FrameSourceName.ros else None,
+        ignored_joints=sorted(ignored),
+        command=command,
+        arm_joints=arm_joints or {},
+    )
     return bridge, (RosFrames(bridge) if device is None else DeviceFrames(device, bridge, DEVICE_LABELS[source]))

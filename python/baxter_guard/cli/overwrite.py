@@ -6,8 +6,10 @@ from typing import Annotated
 
 import typer
 
-OVERWRITE_HELP = ("Write OUT even when what is there is not this command's own earlier output, is read-only or "
-                  "a symbolic link (the link is replaced, never written through); a device or FIFO is written "
-                  "into, never replaced. An input is never written over.")
+OVERWRITE_HELP = (
+    "Write OUT even when what is there is not this command's own earlier output, is read-only or "
+    "a symbolic link (the link is replaced, never written through); a device or FIFO is written "
+    "into, never replaced. An input is never written over."
+)
 
 OverwriteOption = Annotated[bool, typer.Option("--overwrite", help=OVERWRITE_HELP)]

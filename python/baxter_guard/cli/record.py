@@ -11,9 +11,16 @@ from typing import Annotated
 import typer
 
 from baxter_guard.cli.app import app, fail
+from baxter_guard.cli.live import (
+    SOURCE_HELP,
+    DeviceIndexOption,
+    FrameSourceName,
+    FreenectDepthName,
+    FreenectDepthOption,
+    connect_live,
+    load_live_setup,
+)
 from baxter_guard.cli.overwrite import OverwriteOption
-from baxter_guard.cli.live import (SOURCE_HELP, DeviceIndexOption, FreenectDepthName, FreenectDepthOption, FrameSourceName,
-                                   connect_live, load_live_setup)
 from baxter_guard.outputs import OutputRefused, check_output
 
 log = logging.getLogger("baxter_guard.record")
@@ -39,16 +46,28 @@ def wait_for_joint_states(bridge, stopping: list, report_every_s: float = 5.0) -
 
 @app.command("record")
 def record_command(
-    output: Annotated[Path, typer.Option("--output", "-o", help="Recording directory to write (an existing one, "
-                                         "other than an empty folder, only with --overwrite).")],
+    output: Annotated[
+        Path,
+        typer.Option(
+            "--output",
+            "-o",
+            help="Recording directory to write (an existing one, other than an empty folder, only with --overwrite).",
+        ),
+    ],
     config: Annotated[Path, typer.Option("--config", "-c", help="TOML or YAML configuration file.")] = None,
     source: Annotated[FrameSourceName, typer.Option(help=SOURCE_HELP)] = FrameSourceName.openni2,
-    depth_topic: Annotated[str, typer.Option(help="sensor_msgs/Image topic for --source ros.")] = "/camera/depth/image_raw",
+    depth_topic: Annotated[
+        str, typer.Option(help="sensor_msgs/Image topic for --source ros.")
+    ] = "/camera/depth/image_raw",
     uri: Annotated[str, typer.Option(help="OpenNI2 device URI or .oni file for --source openni2.")] = "",
     device_index: DeviceIndexOption = 0,
     freenect_depth: FreenectDepthOption = FreenectDepthName.mm,
-    calibration: Annotated[Path, typer.Option(help="T_camera_base from `baxter-guard calibrate`.")] = Path("calibration.json"),
-    frames: Annotated[int, typer.Option("--frames", "-n", min=1, help="Stop after this many frames (default: at SIGINT).")] = None,
+    calibration: Annotated[Path, typer.Option(help="T_camera_base from `baxter-guard calibrate`.")] = Path(
+        "calibration.json"
+    ),
+    frames: Annotated[
+        int, typer.Option("--frames", "-n", min=1, help="Stop after this many frames (default: at SIGINT).")
+    ] = None,
     json_logs: Annotated[bool, typer.Option("--json-logs", help="Log JSON lines instead of text.")] = False,
     ignore_joint: Annotated[list[str], typer.Option(help="A joint-state name to ignore (repeatable).")] = None,
     overwrite: OverwriteOption = False,
@@ -69,11 +88,22 @@ def record_command(
         check_output(output, "record", overwrite=overwrite, inputs=(config, calibration))
     except OutputRefused as e:
         raise fail(str(e)) from None
-    effective, robot, T_camera_base, device = load_live_setup(config, calibration, source, uri, device_index, freenect_depth)
+    effective, robot, T_camera_base, device = load_live_setup(
+        config, calibration, source, uri, device_index, freenect_depth
+    )
     camera = effective.camera
-    meta = RecordingMeta(width=camera.width, height=camera.height, fx=camera.fx, fy=camera.fy, cx=camera.cx, cy=camera.cy,
-                         depth_unit_m=camera.depth_unit_m, T_camera_base=T_camera_base,
-                         joint_names=list(robot.joint_names), robot=effective.robot.name)
+    meta = RecordingMeta(
+        width=camera.width,
+        height=camera.height,
+        fx=camera.fx,
+        fy=camera.fy,
+        cx=camera.cx,
+        cy=camera.cy,
+        depth_unit_m=camera.depth_unit_m,
+        T_camera_base=T_camera_base,
+        joint_names=list(robot.joint_names),
+        robot=effective.robot.name,
+    )
     bridge, live = connect_live(effective, robot, source, depth_topic, device, ignore_joint, json_logs)
     stopping = []
     for sig in (signal.SIGINT, signal.SIGTERM):
@@ -96,4 +126,5 @@ def record_command(
         live.stop()
         bridge.close()
         import rospy
+
         rospy.signal_shutdown("baxter-guard record stopped")

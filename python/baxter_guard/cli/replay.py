@@ -22,13 +22,26 @@ ReplayMethod = Enum("ReplayMethod", {name: name for name in METHODS}, type=str)
 
 @app.command("replay")
 def replay_command(
-    recording: Annotated[Path, typer.Argument(help="Recording directory (meta.json, frames.jsonl, depth/).",
-                                              metavar="DIR", show_default=False)],
-    output: Annotated[Path, typer.Option("--output", "-o", help="Output directory to write (replaces an earlier "
-                                         "replay's output; anything else there is refused without --overwrite).",
-                                         metavar="OUT", show_default=False)],
-    method: Annotated[ReplayMethod, typer.Option(
-        help="; ".join(f"{name}: {description}" for name, (description, _) in METHODS.items()) + ".")
+    recording: Annotated[
+        Path,
+        typer.Argument(
+            help="Recording directory (meta.json, frames.jsonl, depth/).", metavar="DIR", show_default=False
+        ),
+    ],
+    output: Annotated[
+        Path,
+        typer.Option(
+            "--output",
+            "-o",
+            help="Output directory to write (replaces an earlier "
+            "replay's output; anything else there is refused without --overwrite).",
+            metavar="OUT",
+            show_default=False,
+        ),
+    ],
+    method: Annotated[
+        ReplayMethod,
+        typer.Option(help="; ".join(f"{name}: {description}" for name, (description, _) in METHODS.items()) + "."),
     ] = ReplayMethod["guard"],
     labels: Annotated[bool, typer.Option("--labels", help="Also write labels/NNNNNN.png (uint8 label codes).")] = False,
     config: Annotated[Path, typer.Option("--config", "-c", help="TOML or YAML configuration file.")] = None,
@@ -53,9 +66,15 @@ def replay_command(
     try:
         with Progress(*columns, console=console, transient=True, disable=not console.is_terminal) as bar:
             task = bar.add_task("replay", total=None)
-            summary = replay(recording, output, effective, method=method.value, labels=labels,
-                             progress=lambda done, total: bar.update(task, completed=done, total=total),
-                             overwrite=overwrite)
+            summary = replay(
+                recording,
+                output,
+                effective,
+                method=method.value,
+                labels=labels,
+                progress=lambda done, total: bar.update(task, completed=done, total=total),
+                overwrite=overwrite,
+            )
     except (ValueError, RobotFilesError, FileExistsError) as e:  # RecordingError and ConfigError are ValueErrors
         raise fail(str(e)) from None
     except OSError as e:

@@ -9,9 +9,16 @@ from typing import Annotated
 import typer
 
 from baxter_guard.cli.app import app, fail
+from baxter_guard.cli.live import (
+    SOURCE_HELP,
+    DeviceIndexOption,
+    FrameSourceName,
+    FreenectDepthName,
+    FreenectDepthOption,
+    connect_live,
+    load_live_setup,
+)
 from baxter_guard.cli.overwrite import OverwriteOption
-from baxter_guard.cli.live import (SOURCE_HELP, DeviceIndexOption, FreenectDepthName, FreenectDepthOption, FrameSourceName,
-                                   connect_live, load_live_setup)
 from baxter_guard.outputs import OutputRefused, check_output, claim_directory
 
 
@@ -19,20 +26,39 @@ from baxter_guard.outputs import OutputRefused, check_output, claim_directory
 def run_command(
     config: Annotated[Path, typer.Option("--config", "-c", help="TOML or YAML configuration file.")] = None,
     source: Annotated[FrameSourceName, typer.Option(help=SOURCE_HELP)] = FrameSourceName.openni2,
-    depth_topic: Annotated[str, typer.Option(help="sensor_msgs/Image topic (16UC1 or 32FC1) for --source ros.")]
-        = "/camera/depth/image_raw",
-    uri: Annotated[str, typer.Option(help="OpenNI2 device URI or .oni file for --source openni2; '' = any device.")] = "",
+    depth_topic: Annotated[
+        str, typer.Option(help="sensor_msgs/Image topic (16UC1 or 32FC1) for --source ros.")
+    ] = "/camera/depth/image_raw",
+    uri: Annotated[
+        str, typer.Option(help="OpenNI2 device URI or .oni file for --source openni2; '' = any device.")
+    ] = "",
     device_index: DeviceIndexOption = 0,
     freenect_depth: FreenectDepthOption = FreenectDepthName.mm,
-    calibration: Annotated[Path, typer.Option(help="T_camera_base from `baxter-guard calibrate`.")] = Path("calibration.json"),
-    command: Annotated[bool, typer.Option("--command", help="Send the avoidance joint velocities to "
-                                          "/robot/limb/<arm>/joint_command (off by default).")] = False,
-    output: Annotated[Path, typer.Option("--output", "-o", help="Append per-frame results to DIR/results.jsonl "
-                                         "(DIR/config.toml: the effective configuration); a DIR holding other files "
-                                         "only with --overwrite.", metavar="DIR")] = None,
+    calibration: Annotated[Path, typer.Option(help="T_camera_base from `baxter-guard calibrate`.")] = Path(
+        "calibration.json"
+    ),
+    command: Annotated[
+        bool,
+        typer.Option(
+            "--command", help="Send the avoidance joint velocities to /robot/limb/<arm>/joint_command (off by default)."
+        ),
+    ] = False,
+    output: Annotated[
+        Path,
+        typer.Option(
+            "--output",
+            "-o",
+            help="Append per-frame results to DIR/results.jsonl "
+            "(DIR/config.toml: the effective configuration); a DIR holding other files "
+            "only with --overwrite.",
+            metavar="DIR",
+        ),
+    ] = None,
     json_logs: Annotated[bool, typer.Option("--json-logs", help="Log JSON lines instead of text.")] = False,
-    ignore_joint: Annotated[list[str], typer.Option(help="A joint-state name to ignore (repeatable); the URDF's "
-                                                    "fixed joints are ignored anyway.")] = None,
+    ignore_joint: Annotated[
+        list[str],
+        typer.Option(help="A joint-state name to ignore (repeatable); the URDF's fixed joints are ignored anyway."),
+    ] = None,
     metrics_interval: Annotated[float, typer.Option(help="Seconds between metrics lines.", min=0.05)] = 1.0,
     rate: Annotated[float, typer.Option(help="Frame rate the controllers integrate at, Hz.", min=1.0)] = 30.0,
     overwrite: OverwriteOption = False,
@@ -59,14 +85,18 @@ def run_command(
             check_output(output, "run", overwrite=overwrite, inputs=inputs)
         except OutputRefused as e:
             raise fail(str(e)) from None
-    effective, robot, T_camera_base, device = load_live_setup(config, calibration, source, uri, device_index, freenect_depth)
+    effective, robot, T_camera_base, device = load_live_setup(
+        config, calibration, source, uri, device_index, freenect_depth
+    )
     try:
         guard = Guard(effective, robot, T_camera_base=T_camera_base)
         controllers = arm_controllers(robot, effective.avoidance, 1.0 / rate) if command else None
     except ValueError as e:
         raise fail(str(e)) from None
     arm_joints = {arm: c.joint_names for arm, c in (controllers or {}).items()}
-    bridge, frames = connect_live(effective, robot, source, depth_topic, device, ignore_joint, json_logs, command, arm_joints)
+    bridge, frames = connect_live(
+        effective, robot, source, depth_topic, device, ignore_joint, json_logs, command, arm_joints
+    )
     daemon = Daemon(effective, bridge, guard, controllers, frames, command, output, metrics_interval_s=metrics_interval)
     try:
         if output is not None:
@@ -79,4 +109,5 @@ def run_command(
     finally:
         bridge.close()
         import rospy
+
         rospy.signal_shutdown("baxter-guard run stopped")

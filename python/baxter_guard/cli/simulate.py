@@ -30,21 +30,33 @@ def scene_table() -> Table:
 
 
 def frame_progress() -> Progress:
-    return Progress(TextColumn("{task.description}"), BarColumn(), MofNCompleteColumn(), TimeRemainingColumn(),
-                    console=console, transient=True)
+    return Progress(
+        TextColumn("{task.description}"),
+        BarColumn(),
+        MofNCompleteColumn(),
+        TimeRemainingColumn(),
+        console=console,
+        transient=True,
+    )
 
 
 @app.command("simulate")
 def simulate_command(
     scene: Annotated[Optional[str], typer.Argument(help="Scene name (see --list).", show_default=False)] = None,
     output: Annotated[Optional[Path], typer.Option("--output", "-o", help="Recording directory to write.")] = None,
-    frames: Annotated[Optional[int], typer.Option("--frames", "-n", min=1, help="Frames (default: the scene's own).")] = None,
+    frames: Annotated[
+        Optional[int], typer.Option("--frames", "-n", min=1, help="Frames (default: the scene's own).")
+    ] = None,
     seed: Annotated[int, typer.Option(help="Seed of the scene's free parameters and, apart, of the sensor noise.")] = 0,
-    nominal: Annotated[bool, typer.Option("--nominal", help="The scene's nominal free parameters (the seed draws only the noise).")] = False,
+    nominal: Annotated[
+        bool, typer.Option("--nominal", help="The scene's nominal free parameters (the seed draws only the noise).")
+    ] = False,
     ideal: Annotated[bool, typer.Option("--ideal", help="No noise, quantisation, shadows or holes.")] = False,
     overwrite: OverwriteOption = False,
     list_scenes: Annotated[bool, typer.Option("--list", help="List the scenes and exit.")] = False,
-    config: Annotated[Optional[Path], typer.Option("--config", "-c", help="TOML or YAML configuration (camera, robot).")] = None,
+    config: Annotated[
+        Optional[Path], typer.Option("--config", "-c", help="TOML or YAML configuration (camera, robot).")
+    ] = None,
 ) -> None:
     """Render SCENE at 30 Hz with the Kinect v1 model into a recording with ground truth.
 
@@ -82,8 +94,18 @@ def simulate_command(
     try:
         with frame_progress() as bar:
             task = bar.add_task(scene, total=frames or SCENES[scene].default_frames)
-            simulate(world, scene, output, effective.camera, frames, seed, kinect, overwrite,
-                     progress=lambda done, total: bar.update(task, completed=done, total=total), nominal=nominal)
+            simulate(
+                world,
+                scene,
+                output,
+                effective.camera,
+                frames,
+                seed,
+                kinect,
+                overwrite,
+                progress=lambda done, total: bar.update(task, completed=done, total=total),
+                nominal=nominal,
+            )
     except (RecordingError, ValueError, FileExistsError) as e:
         raise fail(str(e)) from None
     parameters = json.loads((output / SCENE_FILE).read_text())["parameters"]

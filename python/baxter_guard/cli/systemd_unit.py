@@ -29,7 +29,9 @@ def is_unit_file(path: Path) -> bool:
 @app.command("systemd-unit")
 def systemd_unit_command(
     config: Annotated[Path, typer.Option("--config", "-c", help="guard.toml the service runs with.")],
-    calibration: Annotated[Path, typer.Option(help="calibration.json the service runs with.")] = Path("calibration.json"),
+    calibration: Annotated[Path, typer.Option(help="calibration.json the service runs with.")] = Path(
+        "calibration.json"
+    ),
     source: Annotated[FrameSourceName, typer.Option(help=SOURCE_HELP)] = FrameSourceName.openni2,
     command: Annotated[bool, typer.Option("--command", help="Let the service command Baxter's arms.")] = False,
     output: Annotated[Path, typer.Option("--output", "-o", help="Write the unit here (default: print it).")] = None,
@@ -45,7 +47,8 @@ def systemd_unit_command(
 
     Example:
 
-        baxter-guard systemd-unit --config guard.toml --calibration calibration.json --source freenect -o baxter-guard.service
+        baxter-guard systemd-unit --config guard.toml --calibration calibration.json \\
+            --source freenect -o baxter-guard.service
     """
     from baxter_guard.daemon.unit import systemd_unit
     from baxter_guard.outputs import OutputRefused, write_output_file
@@ -57,8 +60,15 @@ def systemd_unit_command(
     executable = beside if beside.is_file() else shutil.which("baxter-guard")
     if executable is None:
         raise fail(f"no baxter-guard executable beside {sys.executable} or on PATH")
-    args = ["--config", str(config.resolve()), "--calibration", str(calibration.resolve()), "--source", source.value,
-            "--json-logs"]
+    args = [
+        "--config",
+        str(config.resolve()),
+        "--calibration",
+        str(calibration.resolve()),
+        "--source",
+        source.value,
+        "--json-logs",
+    ]
     if command:
         args.append("--command")
     if results is not None:
@@ -68,11 +78,16 @@ def systemd_unit_command(
         console.print(text, end="", highlight=False, markup=False, soft_wrap=True)
         return
     try:
-        write_output_file(output, text, "systemd-unit", overwrite=overwrite, inputs=(config, calibration),
-                          is_own=is_unit_file)
+        write_output_file(
+            output, text, "systemd-unit", overwrite=overwrite, inputs=(config, calibration), is_own=is_unit_file
+        )
     except OutputRefused as e:
         raise fail(str(e)) from None
     except OSError as e:
         raise fail(f"cannot write {output}: {e.strerror or e}") from None
-    console.print(f"wrote {output}: install it with `sudo cp {output} /etc/systemd/system/ && "
-                  f"sudo systemctl enable --now {output.stem}`", highlight=False, markup=False)
+    console.print(
+        f"wrote {output}: install it with `sudo cp {output} /etc/systemd/system/ && "
+        f"sudo systemctl enable --now {output.stem}`",
+        highlight=False,
+        markup=False,
+    )

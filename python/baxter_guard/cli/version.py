@@ -14,8 +14,12 @@ def library_versions() -> dict[str, str]:
     from baxter_guard import _core  # imports the compiled module: a broken build fails here
 
     versions = {"baxter-guard": importlib.metadata.version("baxter-guard")}
-    versions.update({name.upper() if name in ("pcl", "kdl") else name.capitalize(): v
-                     for name, v in sorted(_core.library_versions().items())})
+    versions.update(
+        {
+            name.upper() if name in ("pcl", "kdl") else name.capitalize(): v
+            for name, v in sorted(_core.library_versions().items())
+        }
+    )
     import pinocchio
 
     versions["Pinocchio"] = pinocchio.__version__
@@ -31,7 +35,12 @@ def _print_version(value: bool) -> None:
 
 @app.callback()
 def root(
-    version: bool = typer.Option(False, "--version", callback=_print_version, is_eager=True,
-                                 help="Print the versions of baxter-guard, PCL, Eigen, KDL and Pinocchio, then exit."),
+    version: bool = typer.Option(
+        False,
+        "--version",
+        callback=_print_version,
+        is_eager=True,
+        help="Print the versions of baxter-guard, PCL, Eigen, KDL and Pinocchio, then exit.",
+    ),
 ) -> None:
     """Robot self-identification in a depth point cloud and collision prediction for a dual-arm Baxter."""

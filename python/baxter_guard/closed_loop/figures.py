@@ -11,7 +11,7 @@ from PIL import Image, ImageDraw
 
 from baxter_guard.camera import project
 from baxter_guard.config import CameraConfig, GuardConfig
-from baxter_guard.figures import pyplot, save_figure, overlay
+from baxter_guard.figures import overlay, pyplot, save_figure
 from baxter_guard.result import ARMS
 
 from .loop import LoopRun
@@ -32,9 +32,14 @@ def loop_figure(path: Path, run: LoopRun, config: GuardConfig) -> Path:
     for row, arm in enumerate(arms):
         ax = axes[2 * row]
         ax.plot(t, _series(run, "true_distance", arm), color="black", lw=2, label="true (whole obstacles to arm mesh)")
-        ax.plot(t, _series(run, "visible_truth", arm), color="0.5", lw=1, ls="--", label="true (visible obstacle points)")
+        ax.plot(
+            t, _series(run, "visible_truth", arm), color="0.5", lw=1, ls="--", label="true (visible obstacle points)"
+        )
         ax.plot(t, _series(run, "reported", arm), color="tab:red", lw=1.4, label=f"perceived ({run.scenario.method})")
-        for value, style, name in ((config.avoidance.start_distance_m, "--", "d_o"), (config.avoidance.critical_distance_m, "-.", "d_c")):
+        for value, style, name in (
+            (config.avoidance.start_distance_m, "--", "d_o"),
+            (config.avoidance.critical_distance_m, "-.", "d_c"),
+        ):
             ax.axhline(value, color="tab:blue", ls=style, lw=0.9)
             ax.text(t[-1], value, f" {name}", va="center", fontsize=8, color="tab:blue")
         ax.set_ylim(0, 0.6)

@@ -1,6 +1,7 @@
 """One closed-loop run: every control period the simulated Kinect renders the scene (the robot at
-its current joints, the background, every moving obstacle of the scenario at that time), the perception core finds each arm's collision pair, each arm's
-avoidance law (eq. 18) gives joint velocities, and the kinematic robot integrates them."""
+its current joints, the background, every moving obstacle of the scenario at that time), the
+perception core finds each arm's collision pair, each arm's avoidance law (eq. 18) gives joint
+velocities, and the kinematic robot integrates them."""
 
 from __future__ import annotations
 
@@ -61,9 +62,18 @@ class LoopRun:
 
 
 class ClosedLoop:
-    def __init__(self, world: World, config: GuardConfig, scenario: Scenario, camera: CameraConfig,
-                 kinect: KinectModel | None = None, seed: int = 0, rate_hz: float = 30.0, keep_every: int = 3,
-                 with_wall: bool = True):
+    def __init__(
+        self,
+        world: World,
+        config: GuardConfig,
+        scenario: Scenario,
+        camera: CameraConfig,
+        kinect: KinectModel | None = None,
+        seed: int = 0,
+        rate_hz: float = 30.0,
+        keep_every: int = 3,
+        with_wall: bool = True,
+    ):
         """`with_wall` False leaves the room behind the robot open (no readings there, as in a big
         hall): the wall is outside the ROI, and its 300k pixels are most of the rendering time."""
         self.world, self.scenario, self.camera = world, scenario, camera
@@ -74,8 +84,10 @@ class ClosedLoop:
         self.guard = Guard(self.config, world.robot, camera, world.T_camera_base)
         self.T_base_camera = invert_transform(world.T_camera_base)
         self.controllers = arm_controllers(world.robot, config.avoidance, self.dt)
-        self.arm_index = {arm: np.array([world.robot.joint_names.index(n) for n in c.joint_names])
-                          for arm, c in self.controllers.items()}
+        self.arm_index = {
+            arm: np.array([world.robot.joint_names.index(n) for n in c.joint_names])
+            for arm, c in self.controllers.items()
+        }
         self.obstacle_paths = [motion.path(world) for motion in scenario.obstacles]
         self.background = [table(), wall()] if with_wall else [table()]
         self.keep_every = keep_every
@@ -98,7 +110,9 @@ class ClosedLoop:
             step = Step(t, q.copy(), {}, {}, {}, {}, {}, {}, result.timings_ms["total"])
             q_next = q.copy()
             for arm in ARMS:
-                command = self.controllers[arm].step(q, arm_obstacle(self.world.robot, result, arm, q, self.T_base_camera))
+                command = self.controllers[arm].step(
+                    q, arm_obstacle(self.world.robot, result, arm, q, self.T_base_camera)
+                )
                 q_next[self.arm_index[arm]] += self.dt * command.joint_velocity
                 step.true_distance[arm] = true_distance[arm]
                 step.visible_truth[arm] = visible[arm].distance
@@ -144,7 +158,9 @@ def summarise(run: LoopRun, config: GuardConfig) -> dict:
     s, steps = run.scenario, run.steps
     d_c, d_obs = config.avoidance.critical_distance_m, config.obstacles.obstacle_radius_m
     arms = {arm: arm_summary(run, arm, config) for arm in ARMS}
-    min_true = min((a["min_true_distance_m"] for a in arms.values() if a["min_true_distance_m"] is not None), default=None)
+    min_true = min(
+        (a["min_true_distance_m"] for a in arms.values() if a["min_true_distance_m"] is not None), default=None
+    )
     reactions = [a["avoid_reaction_s"] for a in arms.values() if a["avoid_reaction_s"] is not None]
     deviation = [float(np.abs(st.q - run.q_start).max()) for st in steps]
     restore_time = None

@@ -58,7 +58,11 @@ class ObstacleMotion(Protocol):
         """The motion placed on `world` at its ready pose."""
 
 
-APPROACH_DIRECTION_LEFT = (0.4, 1.0, 0.5)  # from the front, outside and above the left arm, as in the simulator's scenes
+APPROACH_DIRECTION_LEFT = (
+    0.4,
+    1.0,
+    0.5,
+)  # from the front, outside and above the left arm, as in the simulator's scenes
 
 
 @dataclass(frozen=True)
@@ -82,8 +86,14 @@ class HandApproachPath:
     def __init__(self, motion: HandApproach, world: World):
         self.motion, self.arm = motion, motion.arm
         q = world.ready()
-        self.path = ApproachPath(world, arm_id(motion.arm), q, forearm_middle_base(world, motion.arm, q),
-                                 mirrored_for(motion.arm, APPROACH_DIRECTION_LEFT), motion.gap_m)
+        self.path = ApproachPath(
+            world,
+            arm_id(motion.arm),
+            q,
+            forearm_middle_base(world, motion.arm, q),
+            mirrored_for(motion.arm, APPROACH_DIRECTION_LEFT),
+            motion.gap_m,
+        )
         self.hand = HumanHand(f"{motion.arm}_hand")
         self.gone_s = None if motion.leave_at_s is None else motion.leave_at_s + motion.duration_s
 
@@ -170,8 +180,9 @@ class ThrownBallPath:
         def gap_at(centre_base: np.ndarray) -> float:
             return world.surfaces.sphere_gap(robot, arm_id(motion.arm), centre_base, 0.5 * motion.diameter_m)
 
-        self.flight = BallisticPath(gap_at, forearm_middle_base(world, motion.arm, q), outward, velocity,
-                                    motion.speed_mps, motion.gap_m)
+        self.flight = BallisticPath(
+            gap_at, forearm_middle_base(world, motion.arm, q), outward, velocity, motion.speed_mps, motion.gap_m
+        )
         self.pass_s = motion.nearest_s - self.flight.t_nearest_s  # the flight's pass point is reached then
         self.ball = ball(motion.diameter_m)
         self.gone_s = motion.nearest_s + motion.after_s

@@ -44,17 +44,56 @@ class Scenario:
         return [arm for arm in ARMS if arm in targeted]
 
 
-SCENARIOS: dict[str, Scenario] = {s.name: s for s in (
-    Scenario("fast_approach", "a hand rushes at the left forearm (~0.6 m/s) to where the arm is", DEFAULT_METHOD,
-             4.5, ("avoid",), (HandApproach(gap_m=-0.005),)),
-    Scenario("passing_by", "a hand passes the left arm 0.45 m away", DEFAULT_METHOD, 4.0, ("no_avoidance",),
-             (HandPass(gap_m=0.45, end_s=3.7),)),
-    Scenario("approach_and_leave", "a hand comes to 10 cm of the left forearm, stays 1 s, and leaves", DEFAULT_METHOD,
-             8.0, ("restore",), (HandApproach(gap_m=0.10, leave_at_s=3.3),)),
-    Scenario("fast_approach_previous", "the fast approach perceived by the previous method (same ROI)", "previous",
-             4.5, ("avoid",), (HandApproach(gap_m=-0.005),)),
-    Scenario("two_hands", "a hand rushes at each forearm at once (~0.6 m/s) to where the arm is", DEFAULT_METHOD,
-             3.5, ("react", "avoid"), (HandApproach(gap_m=-0.005, arm="left"), HandApproach(gap_m=-0.005, arm="right"))),
-    Scenario("thrown_object", "a 7 cm ball thrown past the left forearm at 3.5 m/s, 10 cm outside it (within d_o)",
-             DEFAULT_METHOD, 4.5, ("react", "avoid", "restore"), (ThrownBall(gap_m=0.10, nearest_s=1.8),)),
-)}
+SCENARIOS: dict[str, Scenario] = {
+    s.name: s
+    for s in (
+        Scenario(
+            "fast_approach",
+            "a hand rushes at the left forearm (~0.6 m/s) to where the arm is",
+            DEFAULT_METHOD,
+            4.5,
+            ("avoid",),
+            (HandApproach(gap_m=-0.005),),
+        ),
+        Scenario(
+            "passing_by",
+            "a hand passes the left arm 0.45 m away",
+            DEFAULT_METHOD,
+            4.0,
+            ("no_avoidance",),
+            (HandPass(gap_m=0.45, end_s=3.7),),
+        ),
+        Scenario(
+            "approach_and_leave",
+            "a hand comes to 10 cm of the left forearm, stays 1 s, and leaves",
+            DEFAULT_METHOD,
+            8.0,
+            ("restore",),
+            (HandApproach(gap_m=0.10, leave_at_s=3.3),),
+        ),
+        Scenario(
+            "fast_approach_previous",
+            "the fast approach perceived by the previous method (same ROI)",
+            "previous",
+            4.5,
+            ("avoid",),
+            (HandApproach(gap_m=-0.005),),
+        ),
+        Scenario(
+            "two_hands",
+            "a hand rushes at each forearm at once (~0.6 m/s) to where the arm is",
+            DEFAULT_METHOD,
+            3.5,
+            ("react", "avoid"),
+            (HandApproach(gap_m=-0.005, arm="left"), HandApproach(gap_m=-0.005, arm="right")),
+        ),
+        Scenario(
+            "thrown_object",
+            "a 7 cm ball thrown past the left forearm at 3.5 m/s, 10 cm outside it (within d_o)",
+            DEFAULT_METHOD,
+            4.5,
+            ("react", "avoid", "restore"),
+            (ThrownBall(gap_m=0.10, nearest_s=1.8),),
+        ),
+    )
+}

@@ -89,8 +89,14 @@ class ArmController:
     ẋ, and a fixed damping there would stall the restoring as e_r → 0.
     """
 
-    def __init__(self, robot: PinocchioRobot | Robot, joint_names: Sequence[str], end_effector: str,
-                 config: AvoidanceConfig, dt: float):
+    def __init__(
+        self,
+        robot: PinocchioRobot | Robot,
+        joint_names: Sequence[str],
+        end_effector: str,
+        config: AvoidanceConfig,
+        dt: float,
+    ):
         pinocchio = robot.pinocchio if isinstance(robot, Robot) else robot
         self.robot_joint_names: list[str] = list(robot.joint_names)  # order of the q given to reset/step
         self._pinocchio = pinocchio
@@ -213,15 +219,17 @@ class ArmController:
         if obstacle is not None:
             if len(obstacle) not in (3, 4):
                 raise ValueError(
-                    f"obstacle must be (p_robot_base, p_obstacle_base, link[, closing_speed_mps]), got {obstacle!r}")
+                    f"obstacle must be (p_robot_base, p_obstacle_base, link[, closing_speed_mps]), got {obstacle!r}"
+                )
             p_robot_base = self._vector3("obstacle p_robot_base", obstacle[0])
             p_obstacle_base = self._vector3("obstacle p_obstacle_base", obstacle[1])
             frame = self._frame_id(obstacle[2], "obstacle link")
             closing_speed_mps = float(obstacle[3]) if len(obstacle) == 4 else 0.0
             distance = float(np.linalg.norm(p_robot_base - p_obstacle_base))
             lead_m = lead_distance_m(closing_speed_mps, cfg.lead_time_s)
-            xdot_o = avoidance_velocity(p_robot_base, p_obstacle_base, cfg.start_distance_m,
-                                        cfg.critical_distance_m, cfg.max_speed, lead_m)  # eq. 16 with the lead
+            xdot_o = avoidance_velocity(
+                p_robot_base, p_obstacle_base, cfg.start_distance_m, cfg.critical_distance_m, cfg.max_speed, lead_m
+            )  # eq. 16 with the lead
             J_o = self._real.point_jacobian(frame, p_robot_base)
             z_o = null_space_term(xdot_o, J_o, N, Je_pinv, xdot_e)  # eq. 19
 

@@ -6,10 +6,10 @@ from __future__ import annotations
 import numpy as np
 
 from ..config import AvoidanceConfig
-from .arm import ArmController, Obstacle
 from ..result import ARMS, FrameResult
 from ..robot import Robot
 from ..skeleton import load_skeleton_spec
+from .arm import ArmController, Obstacle
 
 
 def arm_joint_names(robot: Robot, end_effector: str) -> list[str]:
@@ -38,7 +38,9 @@ def _start_link(segment_name: str) -> str:
     return segment_name.split(": ", 1)[1].split(" -> ", 1)[0]
 
 
-def arm_obstacle(robot: Robot, result: FrameResult, arm: str, q: np.ndarray, T_base_camera: np.ndarray) -> Obstacle | None:
+def arm_obstacle(
+    robot: Robot, result: FrameResult, arm: str, q: np.ndarray, T_base_camera: np.ndarray
+) -> Obstacle | None:
     """The filtered collision pair (eq. 13) of `arm` in the base frame, attached to the movable
     link of that arm nearest the robot point, with the perception's closing speed (0 when it has
     none); None without an obstacle."""
@@ -52,7 +54,9 @@ def arm_obstacle(robot: Robot, result: FrameResult, arm: str, q: np.ndarray, T_b
     ids = np.flatnonzero((skeleton.segment_arm == arm_id) & skeleton.segment_movable)
     start, end = skeleton.segment_start_camera[ids], skeleton.segment_end_camera[ids]
     axis = end - start
-    s = np.clip(np.einsum("ij,ij->i", p_robot - start, axis) / np.maximum(np.einsum("ij,ij->i", axis, axis), 1e-12), 0, 1)
+    s = np.clip(
+        np.einsum("ij,ij->i", p_robot - start, axis) / np.maximum(np.einsum("ij,ij->i", axis, axis), 1e-12), 0, 1
+    )
     nearest = ids[np.argmin(np.linalg.norm(p_robot - (start + s[:, None] * axis), axis=1))]
     closing_speed_mps = 0.0 if a.closing_speed_mps is None else float(a.closing_speed_mps)
     return Obstacle(p_robot, p_obstacle, _start_link(skeleton.segment_names[nearest]), closing_speed_mps)

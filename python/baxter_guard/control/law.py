@@ -44,9 +44,7 @@ def damped_pinv(J: np.ndarray, damping: float) -> np.ndarray:
     try:
         return np.linalg.solve(gram, J).T  # (JJᵀ + λ²I) is symmetric: solve(G, J)ᵀ = Jᵀ G⁻¹
     except np.linalg.LinAlgError:
-        raise ValueError(
-            f"JJᵀ + λ²I is singular (J of rank < {m} with damping {damping}); use damping > 0"
-        ) from None
+        raise ValueError(f"JJᵀ + λ²I is singular (J of rank < {m} with damping {damping}); use damping > 0") from None
 
 
 def null_space_projector(J: np.ndarray) -> np.ndarray:
@@ -69,8 +67,9 @@ def lead_distance_m(closing_speed_mps: float, lead_time_s: float) -> float:
     return float(lead_time_s) * max(0.0, float(closing_speed_mps))
 
 
-def avoidance_velocity(p_robot: np.ndarray, p_obstacle: np.ndarray, d_o: float, d_c: float, v_max: float,
-                       lead_m: float = 0.0) -> np.ndarray:
+def avoidance_velocity(
+    p_robot: np.ndarray, p_obstacle: np.ndarray, d_o: float, d_c: float, v_max: float, lead_m: float = 0.0
+) -> np.ndarray:
     """ẋ_o (3,), eq. 16, with unit direction (p_cr − p_co)/|p_cr − p_co| away from the obstacle
     and d = |p_cr − p_co| − lead_m the distance the law sees (lead_m = 0: the paper's law; with
     `lead_distance_m` the distance predicted ahead): 0 for d ≥ d_o; (d_o − d)/(d_o − d_c)·v_max
@@ -113,8 +112,9 @@ def restoring_velocity(e_r: np.ndarray, K_r) -> np.ndarray:
     return K @ e_r
 
 
-def null_space_term(xdot: np.ndarray, J_task: np.ndarray, N: np.ndarray, Je_pinv: np.ndarray,
-                    xdot_e: np.ndarray) -> np.ndarray:
+def null_space_term(
+    xdot: np.ndarray, J_task: np.ndarray, N: np.ndarray, Je_pinv: np.ndarray, xdot_e: np.ndarray
+) -> np.ndarray:
     """z (n,) of eq. 19 (J_task = J_o, xdot = ẋ_o) or eq. 20 (J_task = J_r, xdot = ẋ_r):
 
         z = [ẋᵀ J N]† (ẋᵀẋ − ẋᵀ J J_e† ẋ_e),   N = I − J_e†J_e.
@@ -163,8 +163,16 @@ def blend_weight(xdot_o: np.ndarray, blend: float) -> float:
     return float(blend) if np.any(xdot_o) else 0.0
 
 
-def control_law(Je_pinv: np.ndarray, N: np.ndarray, xdot_d: np.ndarray, e_x: np.ndarray, K_e,
-                z_o: np.ndarray, z_r: np.ndarray, alpha: float) -> np.ndarray:
+def control_law(
+    Je_pinv: np.ndarray,
+    N: np.ndarray,
+    xdot_d: np.ndarray,
+    e_x: np.ndarray,
+    K_e,
+    z_o: np.ndarray,
+    z_r: np.ndarray,
+    alpha: float,
+) -> np.ndarray:
     """θ̇_d = J_e†(ẋ_d + K_e e_x) + N[α z_o + (1 − α) z_r] (eq. 18), N = I − J_e†J_e.
     K_e is a scalar or an (m, m) matrix; alpha in [0, 1]."""
     Je_pinv = _finite("Je_pinv", Je_pinv, 2)

@@ -5,8 +5,9 @@ from __future__ import annotations
 import numpy as np
 
 
-def limit_joint_velocity(theta_dot: np.ndarray, q: np.ndarray, lower: np.ndarray, upper: np.ndarray,
-                         velocity_limit: np.ndarray, dt: float) -> np.ndarray:
+def limit_joint_velocity(
+    theta_dot: np.ndarray, q: np.ndarray, lower: np.ndarray, upper: np.ndarray, velocity_limit: np.ndarray, dt: float
+) -> np.ndarray:
     """θ̇ within the limits: first scaled uniformly (direction kept) so that |θ̇_i| ≤ velocity_limit_i,
     then every component that would take q_i past lower_i or upper_i within dt is set to 0.
     All arrays are (n,) for the same n joints."""

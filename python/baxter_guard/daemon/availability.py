@@ -29,8 +29,13 @@ def openni2_status() -> SourceStatus:
     except _core.DeviceError as e:
         return SourceStatus("openni2", False, str(e), sensors)
     if not uris:
-        return SourceStatus("openni2", False, "no OpenNI2 device attached (.oni files still play with --uri FILE.oni; "
-                                              "a Kinect v1 needs --source freenect)", sensors)
+        return SourceStatus(
+            "openni2",
+            False,
+            "no OpenNI2 device attached (.oni files still play with --uri FILE.oni; "
+            "a Kinect v1 needs --source freenect)",
+            sensors,
+        )
     return SourceStatus("openni2", True, f"{len(uris)} device(s): {', '.join(uris)}", sensors)
 
 
@@ -46,8 +51,9 @@ def freenect_status() -> SourceStatus:
     except _core.DeviceError as e:
         return SourceStatus("freenect", False, str(e), sensors)
     if count == 0:
-        return SourceStatus("freenect", False, "no Kinect v1 on USB (plugged in, and powered by its own mains adapter?)",
-                            sensors)
+        return SourceStatus(
+            "freenect", False, "no Kinect v1 on USB (plugged in, and powered by its own mains adapter?)", sensors
+        )
     return SourceStatus("freenect", True, f"{count} Kinect v1 on USB (--device-index 0..{count - 1})", sensors)
 
 

@@ -18,12 +18,12 @@ from ..atomic import write_text_atomic
 from ..camera import invert_transform
 from ..config import GuardConfig, dump_config
 from ..control import ArmController
+from ..control.arms import arm_obstacle
 from ..guard import Guard
 from ..recording import FrameRecord
 from ..replay import CONFIG_FILE, RESULTS_FILE, result_line
 from ..result import FrameResult
 from ..ros import RosBridge
-from ..control.arms import arm_obstacle
 from .metrics import Metrics, format_metrics
 from .sources import Frame
 from .watchdog import Watchdog, WatchdogState
@@ -37,14 +37,27 @@ class Daemon:
     `controllers` get the control law's joint velocities while the watchdog says fresh, and zero
     velocity (`bridge.stop_all`) the moment it says stale."""
 
-    def __init__(self, config: GuardConfig, bridge: RosBridge, guard: Guard,
-                 controllers: Mapping[str, ArmController] | None, frame_source, command: bool,
-                 output: Path | None, *, watchdog: Watchdog | None = None, poll_s: float = 0.02,
-                 watchdog_period_s: float = 0.01, metrics_interval_s: float = 1.0):
+    def __init__(
+        self,
+        config: GuardConfig,
+        bridge: RosBridge,
+        guard: Guard,
+        controllers: Mapping[str, ArmController] | None,
+        frame_source,
+        command: bool,
+        output: Path | None,
+        *,
+        watchdog: Watchdog | None = None,
+        poll_s: float = 0.02,
+        watchdog_period_s: float = 0.01,
+        metrics_interval_s: float = 1.0,
+    ):
         if command and not bridge.command_enabled:
             raise ValueError("command=True needs a RosBridge built with command=True")
         if list(bridge.joint_names) != list(guard.joint_names):
-            raise ValueError(f"bridge joint order {list(bridge.joint_names)} differs from the guard's {guard.joint_names}")
+            raise ValueError(
+                f"bridge joint order {list(bridge.joint_names)} differs from the guard's {guard.joint_names}"
+            )
         self.config, self.bridge, self.guard = config, bridge, guard
         self.controllers = dict(controllers or {})
         self.frame_source, self.command, self.output = frame_source, bool(command), output
@@ -87,8 +100,12 @@ class Daemon:
                     if self.command:
                         self.bridge.stop_all()
                     self._controllers_ready = False
-                    log.warning("stale: %s%s", "; ".join(state.reasons), " (arms stopped)" if self.command else "",
-                                extra={"watchdog": {"stale": True, "reasons": state.reasons}})
+                    log.warning(
+                        "stale: %s%s",
+                        "; ".join(state.reasons),
+                        " (arms stopped)" if self.command else "",
+                        extra={"watchdog": {"stale": True, "reasons": state.reasons}},
+                    )
                 else:
                     log.info("inputs fresh again: resuming", extra={"watchdog": {"stale": False, "reasons": []}})
                 self.bridge.publish_stale(state.stale)
@@ -129,7 +146,9 @@ class Daemon:
             self.check_watchdog()
         now = time.monotonic()
         if self._metrics.due(now, self.metrics_interval_s):
-            self.last_metrics = self._metrics.line(now, self.frame_source.dropped, self.bridge.rejected.counts, self.stale)
+            self.last_metrics = self._metrics.line(
+                now, self.frame_source.dropped, self.bridge.rejected.counts, self.stale
+            )
             log.info("%s", format_metrics(self.last_metrics), extra={"metrics": self.last_metrics})
         return result
 
@@ -159,8 +178,11 @@ class Daemon:
                 write_text_atomic(self.output / CONFIG_FILE, dump_config(self.config))
                 self._results = open(self.output / RESULTS_FILE, "a", encoding="utf-8")
             self.frame_source.start()
-            log.info("running (%s%s)", "commanding " + ", ".join(self.controllers) if self.command else "not commanding",
-                     f", results to {self.output / RESULTS_FILE}" if self.output is not None else "")
+            log.info(
+                "running (%s%s)",
+                "commanding " + ", ".join(self.controllers) if self.command else "not commanding",
+                f", results to {self.output / RESULTS_FILE}" if self.output is not None else "",
+            )
             timer.start()
             while not self._stop.is_set():
                 self.step()

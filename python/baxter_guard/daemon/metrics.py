@@ -10,8 +10,10 @@ import numpy as np
 def _percentiles(values_ms: list[float], name: str) -> dict[str, float | None]:
     """{name_p50, name_p99} in ms; None without values."""
     a = np.asarray(values_ms)
-    return {f"{name}_p50": float(np.percentile(a, 50)) if len(a) else None,
-            f"{name}_p99": float(np.percentile(a, 99)) if len(a) else None}
+    return {
+        f"{name}_p50": float(np.percentile(a, 50)) if len(a) else None,
+        f"{name}_p99": float(np.percentile(a, 99)) if len(a) else None,
+    }
 
 
 class Metrics:
@@ -50,10 +52,13 @@ class Metrics:
 
 def format_metrics(m: dict) -> str:
     """The human-readable metrics line."""
+
     def pair(name: str) -> str:
         if m[f"{name}_p50"] is None:
             return "n/a"
         return f"p50 {m[f'{name}_p50']:.1f} ms p99 {m[f'{name}_p99']:.1f} ms"
 
-    return (f"{m['fps']:.1f} fps, latency {pair('latency_ms')} (processing {pair('processing_ms')}), "
-            f"dropped {m['dropped_frames']}, rejected {m['rejected_total']}{' (STALE)' if m['stale'] else ''}")
+    return (
+        f"{m['fps']:.1f} fps, latency {pair('latency_ms')} (processing {pair('processing_ms')}), "
+        f"dropped {m['dropped_frames']}, rejected {m['rejected_total']}{' (STALE)' if m['stale'] else ''}"
+    )

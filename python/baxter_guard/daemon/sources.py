@@ -58,8 +58,14 @@ class DeviceFrames:
     and counted in the bridge's rejections as a `label` frame. Lost while the source is not
     streaming or no frame came for lost_after_s."""
 
-    def __init__(self, source, bridge: RosBridge, label: str, lost_after_s: float = 0.5,
-                 clock: Callable[[], float] = time.monotonic):
+    def __init__(
+        self,
+        source,
+        bridge: RosBridge,
+        label: str,
+        lost_after_s: float = 0.5,
+        clock: Callable[[], float] = time.monotonic,
+    ):
         self.source, self.bridge, self.label = source, bridge, label
         self.lost_after_s, self._clock = float(lost_after_s), clock
         self._last: float | None = None
@@ -79,8 +85,10 @@ class DeviceFrames:
         self._last = self._clock()
         match = self.bridge.joints_at(t)
         if match is None:
-            self.bridge.rejected(f"{self.label} frame", ValueError(
-                f"no joint state within {self.bridge.match_tolerance_s} s of the frame stamp {t:.6f}"))
+            self.bridge.rejected(
+                f"{self.label} frame",
+                ValueError(f"no joint state within {self.bridge.match_tolerance_s} s of the frame stamp {t:.6f}"),
+            )
             return None
         return Frame(t, depth, match[1])
 

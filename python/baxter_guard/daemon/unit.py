@@ -23,8 +23,14 @@ def systemd_quote(value: str, expands_variables: bool = True) -> str:
     return '"' + value.replace("\\", "\\\\").replace('"', '\\"') + '"'
 
 
-def systemd_unit(executable: Path, run_args: Sequence[str], user: str, working_directory: Path,
-                 environment: Mapping[str, str], restart_s: float = 5.0) -> str:
+def systemd_unit(
+    executable: Path,
+    run_args: Sequence[str],
+    user: str,
+    working_directory: Path,
+    environment: Mapping[str, str],
+    restart_s: float = 5.0,
+) -> str:
     """The unit text: ExecStart is `executable run ...run_args` (absolute paths expected), with
     the ROS variables of `environment` (those set) passed on."""
     command = " ".join(systemd_quote(a) for a in [str(executable), "run", *run_args])
@@ -38,8 +44,11 @@ def systemd_unit(executable: Path, run_args: Sequence[str], user: str, working_d
         "Type=simple",
         f"User={user}",
         f"WorkingDirectory={working_directory}",
-        *[f"Environment={systemd_quote(f'{k}={environment[k]}', expands_variables=False)}"
-          for k in ROS_VARIABLES if environment.get(k)],
+        *[
+            f"Environment={systemd_quote(f'{k}={environment[k]}', expands_variables=False)}"
+            for k in ROS_VARIABLES
+            if environment.get(k)
+        ],
         f"ExecStart={command}",
         "KillSignal=SIGTERM",
         "TimeoutStopSec=15",

@@ -53,8 +53,14 @@ class Watchdog:
         """The `now` of the update that made the output stale; None while fresh."""
         return self._since if self._stale else None
 
-    def update(self, now: float, joint_state_age: float | None, frames_behind: int, source_ok: bool,
-               result_age: float | None = 0.0) -> WatchdogState:
+    def update(
+        self,
+        now: float,
+        joint_state_age: float | None,
+        frames_behind: int,
+        source_ok: bool,
+        result_age: float | None = 0.0,
+    ) -> WatchdogState:
         """The verdict at time `now` (any monotonic clock, seconds): joint_state_age in seconds
         (None before the first joint state), frames_behind frames skipped since the last
         processed one, source_ok whether the frame source delivers, result_age seconds since
@@ -63,15 +69,18 @@ class Watchdog:
         if joint_state_age is None:
             reasons.append(NO_JOINT_STATE)
         elif joint_state_age > self.max_joint_age_s:
-            reasons.append(f"newest joint state is {joint_state_age * 1000:.0f} ms old "
-                           f"(limit {self.max_joint_age_s * 1000:.0f} ms)")
+            reasons.append(
+                f"newest joint state is {joint_state_age * 1000:.0f} ms old "
+                f"(limit {self.max_joint_age_s * 1000:.0f} ms)"
+            )
         if frames_behind > self.max_frames_behind:
             reasons.append(f"perception is {frames_behind} frames behind (limit {self.max_frames_behind})")
         if result_age is None:
             reasons.append(NO_FRAME)
         elif result_age > self.max_result_age_s:
-            reasons.append(f"no frame processed for {result_age * 1000:.0f} ms "
-                           f"(limit {self.max_result_age_s * 1000:.0f} ms)")
+            reasons.append(
+                f"no frame processed for {result_age * 1000:.0f} ms (limit {self.max_result_age_s * 1000:.0f} ms)"
+            )
         if not source_ok:
             reasons.append(SOURCE_LOST)
         stale = bool(reasons)

@@ -5,5 +5,17 @@ from .history import JointHistory, JointStateError
 from .joint_command import JointCommand
 from .messages import DepthImageError, depth_from_image
 
-__all__ = ["DepthFrame", "DepthImageError", "JointCommand", "JointHistory", "JointStateError", "MasterUriError",
-           "RosBridge", "command_topic", "depth_from_image", "init_node", "master_online", "master_uri"]
+__all__ = [
+    "DepthFrame",
+    "DepthImageError",
+    "JointCommand",
+    "JointHistory",
+    "JointStateError",
+    "MasterUriError",
+    "RosBridge",
+    "command_topic",
+    "depth_from_image",
+    "init_node",
+    "master_online",
+    "master_uri",
+]

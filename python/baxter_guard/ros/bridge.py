@@ -52,8 +52,10 @@ def master_uri() -> str:
     try:
         rosgraph.network.parse_http_host_and_port(uri)
     except ValueError as e:
-        raise MasterUriError(f"ROS_MASTER_URI={uri!r} is not a ROS master URI ({e}); expected http://HOST:PORT, "
-                             "e.g. http://localhost:11311") from None
+        raise MasterUriError(
+            f"ROS_MASTER_URI={uri!r} is not a ROS master URI ({e}); expected http://HOST:PORT, "
+            "e.g. http://localhost:11311"
+        ) from None
     return uri
 
 
@@ -166,12 +168,14 @@ class RosBridge:
         }
         self._commands = (
             {arm: rospy.Publisher(command_topic(arm), JointCommand, queue_size=1, tcp_nodelay=True) for arm in ARMS}
-            if self.command_enabled else {}
+            if self.command_enabled
+            else {}
         )
         self._subscribers = [rospy.Subscriber(JOINT_STATES_TOPIC, JointState, self._on_joint_state, queue_size=100)]
         if depth_topic is not None:
             self._subscribers.append(
-                rospy.Subscriber(depth_topic, Image, self._on_depth, queue_size=1, buff_size=2**24))
+                rospy.Subscriber(depth_topic, Image, self._on_depth, queue_size=1, buff_size=2**24)
+            )
 
     # inputs
 
@@ -198,7 +202,8 @@ class RosBridge:
                     newest = self._history.newest()
                     raise DepthImageError(
                         f"no joint state within {self.match_tolerance_s} s of the depth stamp {t:.6f} "
-                        f"(newest joint state: {'none' if newest is None else f'{newest[0]:.6f}'})")
+                        f"(newest joint state: {'none' if newest is None else f'{newest[0]:.6f}'})"
+                    )
                 if self._frame is not None:
                     self.frames_dropped += 1
                 self._frame = DepthFrame(t=t, depth=depth, joints=match[1], joints_t=match[0])

@@ -23,8 +23,14 @@ class JointHistory:
     (e.g. joints the URDF has as fixed) are dropped; any other name not in `joint_names` rejects
     the whole message."""
 
-    def __init__(self, joint_names: Sequence[str], ignored: Sequence[str] = (), initial: np.ndarray | None = None,
-                 max_age_s: float = 1.0, max_entries: int = 1000):
+    def __init__(
+        self,
+        joint_names: Sequence[str],
+        ignored: Sequence[str] = (),
+        initial: np.ndarray | None = None,
+        max_age_s: float = 1.0,
+        max_entries: int = 1000,
+    ):
         self.joint_names = tuple(joint_names)
         if len(set(self.joint_names)) != len(self.joint_names):
             raise ValueError(f"joint_names has duplicates: {list(self.joint_names)}")
@@ -50,7 +56,9 @@ class JointHistory:
             raise JointStateError(f"joint state has {len(names)} names but {len(positions)} positions")
         unknown = [n for n in names if n not in self._index and n not in self._ignored]
         if unknown:
-            raise JointStateError(f"joint state has unknown joints {unknown}; expected names from {list(self.joint_names)}")
+            raise JointStateError(
+                f"joint state has unknown joints {unknown}; expected names from {list(self.joint_names)}"
+            )
         if self._stamps and stamp < self._stamps[-1]:
             raise JointStateError(f"joint state stamp {stamp:.6f} is older than the newest one {self._stamps[-1]:.6f}")
         pairs = [(self._index[n], float(p)) for n, p in zip(names, positions) if n in self._index]

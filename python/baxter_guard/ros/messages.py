@@ -33,7 +33,9 @@ def depth_from_image(msg: Image, width: int, height: int) -> np.ndarray:
     if msg.step < width * item:
         raise DepthImageError(f"depth image step {msg.step} is below width × {item} = {width * item} bytes")
     if len(msg.data) != msg.step * height:
-        raise DepthImageError(f"depth image has {len(msg.data)} data bytes, expected step × height = {msg.step * height}")
+        raise DepthImageError(
+            f"depth image has {len(msg.data)} data bytes, expected step × height = {msg.step * height}"
+        )
     dtype = np.dtype(("f4" if float_image else "u2")).newbyteorder(">" if msg.is_bigendian else "<")
     rows = np.frombuffer(msg.data, dtype=np.uint8).reshape(height, msg.step)[:, : width * item]
     values = rows.copy().view(dtype).reshape(height, width)
@@ -60,8 +62,17 @@ def point_cloud(header: Header, points: np.ndarray) -> PointCloud2:
     """A dense x, y, z float32 PointCloud2 of (N, 3) points."""
     xyz = np.ascontiguousarray(points, dtype="<f4").reshape(-1, 3)
     fields = [PointField(name, 4 * i, PointField.FLOAT32, 1) for i, name in enumerate("xyz")]
-    return PointCloud2(header=header, height=1, width=len(xyz), fields=fields, is_bigendian=False,
-                       point_step=12, row_step=12 * len(xyz), data=xyz.tobytes(), is_dense=True)
+    return PointCloud2(
+        header=header,
+        height=1,
+        width=len(xyz),
+        fields=fields,
+        is_bigendian=False,
+        point_step=12,
+        row_step=12 * len(xyz),
+        data=xyz.tobytes(),
+        is_dense=True,
+    )
 
 
 def point_stamped(header: Header, p: np.ndarray) -> PointStamped:
@@ -101,6 +112,9 @@ def model_markers(header: Header, result: FrameResult, T_base_camera: np.ndarray
     """The sphere model and every arm's collision pair of one frame, in `header`'s frame (base)."""
     markers = sphere_markers(header, transform_points(T_base_camera, result.sphere_centres_camera), result.sphere_radii)
     for arm, a in result.arms.items():
-        pair = [None if p is None else transform_points(T_base_camera, p)[0] for p in (a.p_robot_camera, a.p_obstacle_camera)]
+        pair = [
+            None if p is None else transform_points(T_base_camera, p)[0]
+            for p in (a.p_robot_camera, a.p_obstacle_camera)
+        ]
         markers.append(collision_marker(header, arm, *pair))
     return MarkerArray(markers=markers)

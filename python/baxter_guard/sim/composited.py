@@ -34,10 +34,10 @@ from baxter_guard.config import CameraConfig
 from baxter_guard.result import ARMS, LABEL_NONE, LABEL_OBSTACLE, LABEL_OTHER, LABEL_ROBOT
 from baxter_guard.sim import real_depth
 from baxter_guard.sim.kinect import KinectModel
+from baxter_guard.sim.meshes import Body
 from baxter_guard.sim.raycast import PreparedScene
 from baxter_guard.sim.scene import RenderedFrame, Scene, SceneState, smoothstep
 from baxter_guard.sim.truth import ArmSurfaces
-from baxter_guard.sim.meshes import Body
 from baxter_guard.sim.world import LEFT, RIGHT, World
 
 PLANNING_STRIDE_PX = 3  # the approach is planned on every 3rd row and column of a person's pixels of every frame
@@ -78,7 +78,9 @@ def robot_layer(depth_mm: np.ndarray, hit_depth_m: np.ndarray) -> Layer:
     return Layer(surface, depth_mm, LABEL_ROBOT)
 
 
-def people_layer(people: list[tuple[np.ndarray, np.ndarray, np.ndarray]], camera: CameraConfig) -> tuple[Layer, np.ndarray, np.ndarray]:
+def people_layer(
+    people: list[tuple[np.ndarray, np.ndarray, np.ndarray]], camera: CameraConfig
+) -> tuple[Layer, np.ndarray, np.ndarray]:
     """Real people moved and re-projected with a z-buffer: each is (depth image m, its mask,
     translation camera frame); every point is splatted as far as its neighbours land apart.
     Returns the layer, the moved points (N, 3, camera frame) and the index (H, W) of the point
@@ -86,12 +88,17 @@ def people_layer(people: list[tuple[np.ndarray, np.ndarray, np.ndarray]], camera
     moved, footprints = [], []
     for depth_m, mask, t_camera in people:
         grid = real_depth.deproject(depth_m, camera) + t_camera
-        uv = np.stack([camera.fx * grid[..., 0] / grid[..., 2] + camera.cx, camera.fy * grid[..., 1] / grid[..., 2] + camera.cy], axis=-1)
+        uv = np.stack(
+            [camera.fx * grid[..., 0] / grid[..., 2] + camera.cx, camera.fy * grid[..., 1] / grid[..., 2] + camera.cy],
+            axis=-1,
+        )
         moved.append(grid[mask])
         footprints.append(real_depth.grid_footprint(uv, depth_m, mask))
     points = np.concatenate(moved)
     surface, index = real_depth.zbuffer(points, camera, np.concatenate(footprints))
-    reading = np.where(np.isfinite(surface), real_depth.requantise_depth_mm(np.where(np.isfinite(surface), surface, 0.0)), 0)
+    reading = np.where(
+        np.isfinite(surface), real_depth.requantise_depth_mm(np.where(np.isfinite(surface), surface, 0.0)), 0
+    )
     return Layer(surface, reading.astype(np.uint16), LABEL_OBSTACLE), points, index
 
 
@@ -118,11 +125,14 @@ class RealPerson:
         for i, depth_m in enumerate(frames_m):
             people = real_depth.segment_people(depth_m)
             if people.max() < person:
-                raise ValueError(f"real frame {i} has {people.max()} people by the segmentation rule, person {person} was asked for")
+                raise ValueError(
+                    f"real frame {i} has {people.max()} people by the segmentation rule, person {person} was asked for"
+                )
             self.masks.append(people == person)
         s = PLANNING_STRIDE_PX
-        self.planning_points_camera = np.concatenate([real_depth.deproject(d, camera)[::s, ::s][m[::s, ::s]]
-                                                      for d, m in zip(frames_m, self.masks)])
+        self.planning_points_camera = np.concatenate(
+            [real_depth.deproject(d, camera)[::s, ::s][m[::s, ::s]] for d, m in zip(frames_m, self.masks)]
+        )
 
 
 @dataclass
@@ -142,12 +152,21 @@ class PersonApproach:
         return self.translation_end_base + (1.0 - smoothstep(phase, *self.motion)) * self.travel_m * self.direction_base
 
 
-def plan_approach(surfaces: ArmSurfaces, robot_bodies: list[Body], arm: int, points_base: np.ndarray,
-                  target_base: np.ndarray, direction_base: np.ndarray, gap_m: float, start_m: float = 1.5,
-                  tolerance_m: float = 2e-4) -> np.ndarray:
+def plan_approach(
+    surfaces: ArmSurfaces,
+    robot_bodies: list[Body],
+    arm: int,
+    points_base: np.ndarray,
+    target_base: np.ndarray,
+    direction_base: np.ndarray,
+    gap_m: float,
+    start_m: float = 1.5,
+    tolerance_m: float = 2e-4,
+) -> np.ndarray:
     """The translation that puts `points_base` `gap_m` from arm `arm`, reached coming in along
-    `direction_base`: the points' centroid starts `start_m` out from `target_base` and moves in by sphere tracing (each step the distance
-    left above the gap) until the gap is met within `tolerance_m`."""
+    `direction_base`: the points' centroid starts `start_m` out from `target_base` and moves in by
+    sphere tracing (each step the distance left above the gap) until the gap is met within
+    `tolerance_m`."""
     direction = np.asarray(direction_base, float) / np.linalg.norm(direction_base)
     centre = points_base.mean(axis=0)
     s = start_m
@@ -155,7 +174,9 @@ def plan_approach(surfaces: ArmSurfaces, robot_bodies: list[Body], arm: int, poi
         translation = target_base + s * direction - centre
         left = surfaces.distance(robot_bodies, arm, points_base + translation).distance - gap_m
         if s == start_m and left < 0:
-            raise ValueError(f"the person is already nearer than {gap_m} m to arm {arm} {start_m} m out from {target_base.tolist()}")
+            raise ValueError(
+                f"the person is already nearer than {gap_m} m to arm {arm} {start_m} m out from {target_base.tolist()}"
+            )
         if left < tolerance_m:
             return translation
         s -= left
@@ -183,7 +204,9 @@ class _Composited(Scene):
         self.camera = CameraConfig()
         data = real_depth.kinect_data_dir()
         people_m = real_depth.read_dump_depth_m(data / real_depth.PEOPLE_DUMP)
-        self.office_mm = [real_depth.depth_mm_from_raw(raw) for raw in real_depth.read_dump_raw(data / real_depth.OFFICE_DUMP)]
+        self.office_mm = [
+            real_depth.depth_mm_from_raw(raw) for raw in real_depth.read_dump_raw(data / real_depth.OFFICE_DUMP)
+        ]
         self.real_frames = min(len(people_m), len(self.office_mm))
         self.robot_bodies = world.meshes.bodies(self.q_ready)
         self.approaches = [self._plan(people_m, *spec) for spec in self.approach_specs()]
@@ -195,8 +218,9 @@ class _Composited(Scene):
     def forearm_point(self, side: str, fraction: float) -> np.ndarray:
         """The point `fraction` of the way from the elbow joint (w0's link) to the wrist (w1's)."""
         q = self.q_ready
-        return ((1 - fraction) * self.world.link_origin(f"{side}_upper_forearm", q)
-                + fraction * self.world.link_origin(f"{side}_lower_forearm", q))
+        return (1 - fraction) * self.world.link_origin(f"{side}_upper_forearm", q) + fraction * self.world.link_origin(
+            f"{side}_lower_forearm", q
+        )
 
     def _plan(self, people_m, person, arm, target_base, direction_base, gap_m, motion) -> PersonApproach:
         real = RealPerson(people_m, person, self.camera)
@@ -214,8 +238,9 @@ class _Composited(Scene):
         vertices = np.vstack([b.mesh_base.vertices for b in bodies if b.kind == LABEL_ROBOT and b.arm in (LEFT, RIGHT)])
         return vertices.min(axis=0), vertices.max(axis=0)
 
-    def render(self, state: CompositedState, camera: CameraConfig, kinect: KinectModel,
-               rng: np.random.Generator) -> RenderedFrame:
+    def render(
+        self, state: CompositedState, camera: CameraConfig, kinect: KinectModel, rng: np.random.Generator
+    ) -> RenderedFrame:
         """Robot through the Kinect model, real people and real office, composited by the nearest
         surface; truth from the visible real points (people and office)."""
         real_depth.check_camera(camera)
@@ -223,9 +248,15 @@ class _Composited(Scene):
         robot_mm, hits = kinect.render(PreparedScene(bodies, self.T_camera_base_true), camera, rng)
         R = self.T_camera_base_true[:3, :3]
         people, people_camera, index = people_layer(
-            [(a.person.frames_m[state.real_frame], a.person.masks[state.real_frame], R @ t_base)
-             for a, t_base in zip(self.approaches, state.translations_base)], camera)
-        depth, labels, winner = composite([robot_layer(robot_mm, hits.depth_m), people, background_layer(self.office_mm[state.real_frame])])
+            [
+                (a.person.frames_m[state.real_frame], a.person.masks[state.real_frame], R @ t_base)
+                for a, t_base in zip(self.approaches, state.translations_base)
+            ],
+            camera,
+        )
+        depth, labels, winner = composite(
+            [robot_layer(robot_mm, hits.depth_m), people, background_layer(self.office_mm[state.real_frame])]
+        )
         # The office is real furniture: where it comes within reach of an arm it is an obstacle as
         # much as the people are, so the truth counts every visible real point, people and office.
         visible = (winner == 1) & (depth > 0)
@@ -259,16 +290,30 @@ class RealPeopleOffice(_Composited):
 
 class RealTwoPeople(_Composited):
     name = "real_two_people"
-    description = ("both real people (Kinect v1 recording) before a real office: one stops 8 cm from the left forearm, "
-                   "the other 20 cm from the right (its visible points ~25 cm)")
+    description = (
+        "both real people (Kinect v1 recording) before a real office: one stops 8 cm from the left forearm, "
+        "the other 20 cm from the right (its visible points ~25 cm)"
+    )
 
     def approach_specs(self):
         start = self.uniform(0.2, 0.1, 0.3)
         return [
-            (2, LEFT, self.forearm_point("left", self.uniform(0.4, 0.1, 0.9)), (1.0, self.uniform(-0.1, -0.3, 0.1), self.uniform(0.2, 0.0, 0.4)),
-             self.uniform(0.08, 0.05, 0.12), (start, start + 0.4)),
-            (1, RIGHT, self.forearm_point("right", self.uniform(0.6, 0.1, 0.9)), (1.0, self.uniform(0.1, -0.1, 0.3), self.uniform(0.2, 0.0, 0.4)),
-             self.uniform(0.20, 0.15, 0.28), (start + 0.15, start + 0.6)),
+            (
+                2,
+                LEFT,
+                self.forearm_point("left", self.uniform(0.4, 0.1, 0.9)),
+                (1.0, self.uniform(-0.1, -0.3, 0.1), self.uniform(0.2, 0.0, 0.4)),
+                self.uniform(0.08, 0.05, 0.12),
+                (start, start + 0.4),
+            ),
+            (
+                1,
+                RIGHT,
+                self.forearm_point("right", self.uniform(0.6, 0.1, 0.9)),
+                (1.0, self.uniform(0.1, -0.1, 0.3), self.uniform(0.2, 0.0, 0.4)),
+                self.uniform(0.20, 0.15, 0.28),
+                (start + 0.15, start + 0.6),
+            ),
         ]
 
 

@@ -72,7 +72,10 @@ class KinectModel:
             if not getattr(self, name) > 0:
                 raise ValueError(f"KinectModel.{name} must be positive, got {getattr(self, name)!r}")
         if not 0 <= self.min_range_m < self.max_range_m:
-            raise ValueError(f"KinectModel range must satisfy 0 <= min_range_m < max_range_m, got [{self.min_range_m}, {self.max_range_m}]")
+            raise ValueError(
+                "KinectModel range must satisfy 0 <= min_range_m < max_range_m, "
+                f"got [{self.min_range_m}, {self.max_range_m}]"
+            )
         if not 0 < self.grazing_limit_deg < 90:
             raise ValueError(f"KinectModel.grazing_limit_deg must lie in (0, 90), got {self.grazing_limit_deg!r}")
 
@@ -81,7 +84,9 @@ class KinectModel:
         """Exact depth (rounded to the depth unit), only range-limited."""
         return cls(noise=False, quantise=False, shadows=False, holes=False)
 
-    def render(self, scene: PreparedScene, camera: CameraConfig, rng: np.random.Generator) -> tuple[np.ndarray, DepthHits]:
+    def render(
+        self, scene: PreparedScene, camera: CameraConfig, rng: np.random.Generator
+    ) -> tuple[np.ndarray, DepthHits]:
         """(depth image (H, W) uint16, noise-free hits through the pixel centres)."""
         truth = scene.cast(camera)
         limit = np.deg2rad(self.grazing_limit_deg)
@@ -96,9 +101,13 @@ class KinectModel:
         z = np.where(hit, measured.depth_m, np.inf)
         theta = np.where(hit, measured.incidence_rad, 0.0)
         if self.noise:
-            z = z + rng.standard_normal(z.shape) * np.where(hit, axial_sigma_m(np.where(hit, z, 1.0), np.minimum(theta, limit)), 0.0)
+            z = z + rng.standard_normal(z.shape) * np.where(
+                hit, axial_sigma_m(np.where(hit, z, 1.0), np.minimum(theta, limit)), 0.0
+            )
         if self.quantise:
-            z = np.where(hit, quantise_depth(np.where(hit, z, 1.0), camera.fx, self.baseline_m, self.disparity_step_px), np.inf)
+            z = np.where(
+                hit, quantise_depth(np.where(hit, z, 1.0), camera.fx, self.baseline_m, self.disparity_step_px), np.inf
+            )
 
         valid = hit & (z >= self.min_range_m) & (z <= self.max_range_m)
         if self.holes:

@@ -104,7 +104,9 @@ def _primitive_mesh(geometry) -> trimesh.Trimesh | None:
     if isinstance(geometry, coal.Sphere):
         return trimesh.creation.icosphere(subdivisions=_SPHERE_SUBDIVISIONS, radius=geometry.radius)
     if isinstance(geometry, coal.Cylinder):
-        return trimesh.creation.cylinder(radius=geometry.radius, height=2.0 * geometry.halfLength, sections=_CYLINDER_SECTIONS)
+        return trimesh.creation.cylinder(
+            radius=geometry.radius, height=2.0 * geometry.halfLength, sections=_CYLINDER_SECTIONS
+        )
     if isinstance(geometry, coal.Capsule):
         return trimesh.creation.capsule(height=2.0 * geometry.halfLength, radius=geometry.radius)
     return None
@@ -130,7 +132,10 @@ class BaxterMeshes:
         try:
             # package:// paths resolve against example-robot-data, relative ones against the URDF's folder.
             geometry = pin.buildGeomFromUrdf(
-                self._model, str(urdf), pin.GeometryType.VISUAL, package_dirs=[str(example_robot_data_share()), str(urdf.parent)],
+                self._model,
+                str(urdf),
+                pin.GeometryType.VISUAL,
+                package_dirs=[str(example_robot_data_share()), str(urdf.parent)],
             )
         except ValueError as e:
             raise ValueError(f"{urdf}: Pinocchio cannot load the visual geometry: {e}") from None
@@ -168,7 +173,10 @@ class BaxterMeshes:
                 # vertex that the file keeps apart for texture or normal seams (Baxter's meshes
                 # shrink from 541k to 223k vertices), which halves the BVHs' vertex memory.
                 mesh = trimesh.Trimesh(vertices=loaded.vertices, faces=loaded.faces, process=True)
-                self._mesh_cache[path] = (np.asarray(mesh.vertices, dtype=np.float64), np.asarray(mesh.faces, dtype=np.int64))
+                self._mesh_cache[path] = (
+                    np.asarray(mesh.vertices, dtype=np.float64),
+                    np.asarray(mesh.faces, dtype=np.int64),
+                )
             except Exception as e:  # noqa: BLE001 - any loader failure means the same: skip this visual
                 warnings.warn(f"skipping visual mesh '{path}': it cannot be loaded ({e})", stacklevel=3)
                 self._mesh_cache[path] = None
@@ -178,10 +186,15 @@ class BaxterMeshes:
         link = self._model.frames[obj.parentFrame].name
         primitive = _primitive_mesh(obj.geometry)
         if primitive is not None:
-            vertices, faces = np.asarray(primitive.vertices, dtype=np.float64), np.asarray(primitive.faces, dtype=np.int64)
+            vertices, faces = (
+                np.asarray(primitive.vertices, dtype=np.float64),
+                np.asarray(primitive.faces, dtype=np.int64),
+            )
         else:
             if not obj.meshPath:
-                raise ValueError(f"visual '{obj.name}' of link '{link}': unsupported geometry {type(obj.geometry).__name__}")
+                raise ValueError(
+                    f"visual '{obj.name}' of link '{link}': unsupported geometry {type(obj.geometry).__name__}"
+                )
             loaded = self._load_mesh(str(Path(obj.meshPath)))
             if loaded is None:
                 return None
@@ -211,6 +224,13 @@ class BaxterMeshes:
             raise ValueError(f"q must be {len(names)} finite joint positions in robot.joint_names order, got {q!r}")
         pin.forwardKinematics(self._model, self._data, self.robot.pinocchio.q_from(names, q))
         return [
-            Body(v.name, LABEL_ROBOT, v.mesh_joint, T_base_body=self._data.oMi[v.joint_id].homogeneous, link=v.link, arm=v.arm)
+            Body(
+                v.name,
+                LABEL_ROBOT,
+                v.mesh_joint,
+                T_base_body=self._data.oMi[v.joint_id].homogeneous,
+                link=v.link,
+                arm=v.arm,
+            )
             for v in self._visuals
         ]

@@ -29,16 +29,18 @@ def tilted(direction_base, tilt_rad: float, azimuth_rad: float) -> np.ndarray:
     return np.cos(tilt_rad) * d + np.sin(tilt_rad) * side
 
 
-def nearest_along(gap_at: GapAt, points: Callable[[float], np.ndarray], low: float, high: float,
-                  samples: int = 41) -> tuple[float, float]:
+def nearest_along(
+    gap_at: GapAt, points: Callable[[float], np.ndarray], low: float, high: float, samples: int = 41
+) -> tuple[float, float]:
     """The least gap of the points along a curve `points(u)`, u in [low, high], and its u: the
     best of `samples` even samples, refined (bounded Brent) between its neighbours."""
     us = np.linspace(low, high, samples)
     gaps = [gap_at(points(u)) for u in us]
     i = int(np.argmin(gaps))
     lo, hi = us[max(i - 1, 0)], us[min(i + 1, samples - 1)]
-    refined = minimize_scalar(lambda u: gap_at(points(u)), bounds=(lo, hi), method="bounded",
-                              options={"xatol": 1e-5 * (high - low)})
+    refined = minimize_scalar(
+        lambda u: gap_at(points(u)), bounds=(lo, hi), method="bounded", options={"xatol": 1e-5 * (high - low)}
+    )
     return (float(refined.fun), float(refined.x)) if refined.fun < gaps[i] else (float(gaps[i]), float(us[i]))
 
 
@@ -58,8 +60,17 @@ class ApproachPath:
     `gap_m` (a negative gap continues that far further in, into where the arm is). The gap is the
     palm's (`World.palm_gap`) unless `gap_at` gives the gap of another prop placed at a point."""
 
-    def __init__(self, world: World, arm: int, q: np.ndarray, target_base, direction_base, gap_m: float,
-                 start_distance_m: float = 0.35, gap_at: GapAt | None = None):
+    def __init__(
+        self,
+        world: World,
+        arm: int,
+        q: np.ndarray,
+        target_base,
+        direction_base,
+        gap_m: float,
+        start_distance_m: float = 0.35,
+        gap_at: GapAt | None = None,
+    ):
         self.direction_base = unit(direction_base)
         gap_at = gap_at or (lambda p: world.palm_gap(p, arm, q))
         end = point_at_gap(gap_at, np.asarray(target_base, float), self.direction_base, max(gap_m, 0.0))
@@ -77,18 +88,31 @@ class PassingPath:
     least sample refined) unless `swept_gap(start_base, end_base)` gives the least gap of another
     prop along a straight pass between two points."""
 
-    def __init__(self, world: World, arm: int, q: np.ndarray, target_base, outward_base, along_base, gap_m: float,
-                 travel_m: float = 0.7, swept_gap: Callable[[np.ndarray, np.ndarray], float] | None = None):
+    def __init__(
+        self,
+        world: World,
+        arm: int,
+        q: np.ndarray,
+        target_base,
+        outward_base,
+        along_base,
+        gap_m: float,
+        travel_m: float = 0.7,
+        swept_gap: Callable[[np.ndarray, np.ndarray], float] | None = None,
+    ):
         target, outward = np.asarray(target_base, float), unit(outward_base)
         self.along_base, self.travel_m = unit(along_base), travel_m
         half = 0.5 * travel_m * self.along_base
 
         def palm_along(start: np.ndarray, end: np.ndarray) -> float:
-            return nearest_along(lambda p: world.palm_gap(p, arm, q), lambda s: start + s * (end - start), 0.0, 1.0,
-                                 samples=21)[0]
+            return nearest_along(
+                lambda p: world.palm_gap(p, arm, q), lambda s: start + s * (end - start), 0.0, 1.0, samples=21
+            )[0]
 
         swept_gap = swept_gap or palm_along
-        offset = offset_for_nearest_gap(lambda o: swept_gap(target + outward * o - half, target + outward * o + half), gap_m)
+        offset = offset_for_nearest_gap(
+            lambda o: swept_gap(target + outward * o - half, target + outward * o + half), gap_m
+        )
         self.centre_base = target + outward * offset
         self.direction_base = outward  # the human forearm points back along the offset
 
@@ -103,8 +127,16 @@ class BallisticPath:
     `centre_base(t)` is the centre t seconds after the pass point (the least gap is within
     `t_nearest_s` of it, a few ms); flight times within ±`window_s` of it are searched."""
 
-    def __init__(self, gap_at: GapAt, target_base, outward_base, velocity_direction_base, speed_mps: float,
-                 gap_m: float, window_s: float = 0.3):
+    def __init__(
+        self,
+        gap_at: GapAt,
+        target_base,
+        outward_base,
+        velocity_direction_base,
+        speed_mps: float,
+        gap_m: float,
+        window_s: float = 0.3,
+    ):
         target, outward = np.asarray(target_base, float), unit(outward_base)
         self.velocity_base = speed_mps * unit(velocity_direction_base)
 
@@ -133,8 +165,10 @@ class JointStop:
             return world.prop_gap(props, arm, self.q_start + s * self.q_step)
 
         if gap(0.0) <= gap_m or gap(1.0) >= gap_m:
-            raise ValueError(f"the motion must start farther than {gap_m} m from the props (got {gap(0.0):.3f}) "
-                             f"and end nearer (got {gap(1.0):.3f})")
+            raise ValueError(
+                f"the motion must start farther than {gap_m} m from the props (got {gap(0.0):.3f}) "
+                f"and end nearer (got {gap(1.0):.3f})"
+            )
         lo, hi = 0.0, 1.0
         for _ in range(40):
             mid = 0.5 * (lo + hi)

@@ -56,8 +56,10 @@ class HumanHand:
 
     def bodies(self, palm_centre_base, forearm_direction_base) -> list[Body]:
         T_base_hand = pose(rotation_taking_x_to(forearm_direction_base), palm_centre_base)
-        return [Body(f"{self.name}_palm", LABEL_OBSTACLE, self._palm, T_base_body=T_base_hand),
-                Body(f"{self.name}_forearm", LABEL_OBSTACLE, self._forearm, T_base_body=T_base_hand)]
+        return [
+            Body(f"{self.name}_palm", LABEL_OBSTACLE, self._palm, T_base_body=T_base_hand),
+            Body(f"{self.name}_forearm", LABEL_OBSTACLE, self._forearm, T_base_body=T_base_hand),
+        ]
 
 
 def box(name: str, kind: int, extents_m, T_base_box: np.ndarray) -> Body:
@@ -88,8 +90,9 @@ class RigidProp:
 
 def pole(diameter_m: float = 0.02, length_m: float = 1.2) -> RigidProp:
     """A broomstick held by nobody: an obstacle cylinder along its own x axis, centred at its origin."""
-    mesh = trimesh.creation.cylinder(radius=0.5 * diameter_m, height=length_m, sections=48,
-                                     transform=pose(rotation_taking_x_to([0, 0, 1]).T))
+    mesh = trimesh.creation.cylinder(
+        radius=0.5 * diameter_m, height=length_m, sections=48, transform=pose(rotation_taking_x_to([0, 0, 1]).T)
+    )
     return RigidProp("pole", LABEL_OBSTACLE, mesh)
 
 

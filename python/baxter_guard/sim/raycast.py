@@ -52,10 +52,19 @@ def _embree_scene(vertices: np.ndarray, faces: np.ndarray):
         from embreex.mesh_construction import TriangleMesh
         from embreex.rtcore_scene import EmbreeScene
     except ImportError as e:
-        raise RuntimeError(f"the simulator needs embree ray casting, but embreex is unavailable ({e}); install embreex (pip install embreex)") from None
+        raise RuntimeError(
+            f"the simulator needs embree ray casting, but embreex is unavailable ({e}); "
+            "install embreex (pip install embreex)"
+        ) from None
     scene = EmbreeScene()
-    TriangleMesh(scene=scene, vertices=np.ascontiguousarray(vertices, dtype=np.float32), indices=np.ascontiguousarray(faces, dtype=np.int32))
-    scene.run(np.zeros((1, 3), dtype=np.float32), np.ones((1, 3), dtype=np.float32))  # embreex builds the BVH on the first query
+    TriangleMesh(
+        scene=scene,
+        vertices=np.ascontiguousarray(vertices, dtype=np.float32),
+        indices=np.ascontiguousarray(faces, dtype=np.int32),
+    )
+    scene.run(
+        np.zeros((1, 3), dtype=np.float32), np.ones((1, 3), dtype=np.float32)
+    )  # embreex builds the BVH on the first query
     return scene
 
 
@@ -78,8 +87,14 @@ class _Surface:
         # Embree sees the vertices rounded to float32 (2⁻²⁴ relative): grow the bounds past that.
         margin = 1e-6 * (radius + float(np.abs(self.centre).max())) + 1e-9
         self.radius = radius + margin
-        self.corners = np.array([[x, y, z] for x in (lo[0] - margin, hi[0] + margin)
-                                 for y in (lo[1] - margin, hi[1] + margin) for z in (lo[2] - margin, hi[2] + margin)])
+        self.corners = np.array(
+            [
+                [x, y, z]
+                for x in (lo[0] - margin, hi[0] + margin)
+                for y in (lo[1] - margin, hi[1] + margin)
+                for z in (lo[2] - margin, hi[2] + margin)
+            ]
+        )
 
     def first_triangles(self, origins: np.ndarray, directions: np.ndarray) -> np.ndarray:
         """Index (M,) of the triangle each ray o + t·d (body frame; `origins` (M, 3) or one (3,)
@@ -94,7 +109,9 @@ class _Surface:
         d = np.ascontiguousarray(directions, dtype=np.float32)
         return self._scene.run(o, d, dists=np.ascontiguousarray(t_max, dtype=np.float32), query="OCCLUDED") == 0
 
-    def ray_parameters(self, triangles: np.ndarray, origins: np.ndarray, directions: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    def ray_parameters(
+        self, triangles: np.ndarray, origins: np.ndarray, directions: np.ndarray
+    ) -> tuple[np.ndarray, np.ndarray]:
         """(t, unit normal) where the rays o + t·d (float64, body frame; `origins` (M, 3) or one
         (3,)) meet the planes of their triangles; t is NaN for a degenerate triangle or a ray in
         its plane."""
@@ -182,7 +199,9 @@ class _FirstHits:
 def _axis_window(slopes: np.ndarray, f: float, c: float, margin_px: float, size: int) -> tuple[int, int]:
     """[start, stop) of the pixels along one image axis whose rays, moved by up to `margin_px`,
     pass between the extreme `slopes` (x/z or y/z)."""
-    return max(math.ceil(f * slopes.min() + c - margin_px), 0), min(math.floor(f * slopes.max() + c + margin_px) + 1, size)
+    return max(math.ceil(f * slopes.min() + c - margin_px), 0), min(
+        math.floor(f * slopes.max() + c + margin_px) + 1, size
+    )
 
 
 class PreparedScene:
@@ -233,11 +252,11 @@ class PreparedScene:
             entry = np.where(w2 <= r2, -np.inf, np.sqrt(np.maximum(w2 - r2, 0.0)))
         reach = []
         for start in range(0, len(directions), _CULL_CHUNK_RAYS):
-            d = directions[start:start + _CULL_CHUNK_RAYS]
+            d = directions[start : start + _CULL_CHUNK_RAYS]
             if origins.ndim == 1:
                 reach.append(w @ d.T >= entry)
                 continue
-            o = origins[start:start + _CULL_CHUNK_RAYS]
+            o = origins[start : start + _CULL_CHUNK_RAYS]
             along = centre @ d.T - np.einsum("ij,ij->i", o, d)[None, :]
             w2 = (centre * centre).sum(axis=1)[:, None] - 2.0 * (centre @ o.T) + (o * o).sum(axis=1)[None, :]
             with np.errstate(invalid="ignore"):
@@ -279,8 +298,10 @@ class PreparedScene:
         d = points - source
         distance = np.linalg.norm(d, axis=1)
         if len(points) and distance.min() <= tolerance_m:
-            raise ValueError(f"points must lie more than tolerance_m = {tolerance_m} from the source {source.tolist()}, "
-                             f"one is {distance.min()} from it")
+            raise ValueError(
+                f"points must lie more than tolerance_m = {tolerance_m} from the source {source.tolist()}, "
+                f"one is {distance.min()} from it"
+            )
         d /= distance[:, None]
         start, reach = points - tolerance_m * d, distance - tolerance_m
         visible = np.ones(len(points), dtype=bool)

@@ -51,12 +51,16 @@ def kinect_data_dir(folder: str | os.PathLike[str] | None = None) -> Path:
     if folder is None:
         value = os.environ.get(KINECT_DATA_ENV)
         if not value:
-            raise FileNotFoundError(f"real Kinect v1 depth is needed: set {KINECT_DATA_ENV} to a folder laid out like "
-                                    f"kinect-v1/ ({PEOPLE_DUMP}/, {OFFICE_DUMP}/, {TUM_DEPTH_PNG}); it is unset")
+            raise FileNotFoundError(
+                f"real Kinect v1 depth is needed: set {KINECT_DATA_ENV} to a folder laid out like "
+                f"kinect-v1/ ({PEOPLE_DUMP}/, {OFFICE_DUMP}/, {TUM_DEPTH_PNG}); it is unset"
+            )
         folder = value
     path = Path(folder)
     if not path.is_dir():
-        raise FileNotFoundError(f"real Kinect v1 depth folder {path} (from {KINECT_DATA_ENV} or the argument) does not exist")
+        raise FileNotFoundError(
+            f"real Kinect v1 depth folder {path} (from {KINECT_DATA_ENV} or the argument) does not exist"
+        )
     return path
 
 
@@ -66,8 +70,10 @@ def read_pgm_raw(path: str | os.PathLike[str]) -> np.ndarray:
     data = Path(path).read_bytes()
     size = len(PGM_HEADER) + 2 * FRAME_SHAPE[0] * FRAME_SHAPE[1]
     if not data.startswith(PGM_HEADER) or len(data) != size:
-        raise ValueError(f"{path}: not a fakenect depth frame (header {data[:len(PGM_HEADER)]!r}, {len(data)} bytes; "
-                         f"expected {PGM_HEADER!r} and {size} bytes)")
+        raise ValueError(
+            f"{path}: not a fakenect depth frame (header {data[: len(PGM_HEADER)]!r}, {len(data)} bytes; "
+            f"expected {PGM_HEADER!r} and {size} bytes)"
+        )
     return np.frombuffer(data, dtype="<u2", offset=len(PGM_HEADER)).reshape(FRAME_SHAPE).astype(np.uint16)
 
 
@@ -115,7 +121,9 @@ def read_tum_depth_m(path: str | os.PathLike[str]) -> np.ndarray:
 def check_camera(camera: CameraConfig) -> None:
     """ValueError unless `camera` has the real frames' size."""
     if (camera.height, camera.width) != FRAME_SHAPE:
-        raise ValueError(f"real Kinect v1 frames are {FRAME_SHAPE[1]}x{FRAME_SHAPE[0]}, the camera is {camera.width}x{camera.height}")
+        raise ValueError(
+            f"real Kinect v1 frames are {FRAME_SHAPE[1]}x{FRAME_SHAPE[0]}, the camera is {camera.width}x{camera.height}"
+        )
 
 
 def deproject(depth_m: np.ndarray, camera: CameraConfig) -> np.ndarray:
@@ -130,8 +138,12 @@ def deproject(depth_m: np.ndarray, camera: CameraConfig) -> np.ndarray:
     return points
 
 
-def segment_people(depth_m: np.ndarray, max_depth_m: float = PEOPLE_MAX_DEPTH_M, edge_m: float = PEOPLE_EDGE_M,
-                   min_pixels: int = PEOPLE_MIN_PIXELS) -> np.ndarray:
+def segment_people(
+    depth_m: np.ndarray,
+    max_depth_m: float = PEOPLE_MAX_DEPTH_M,
+    edge_m: float = PEOPLE_EDGE_M,
+    min_pixels: int = PEOPLE_MIN_PIXELS,
+) -> np.ndarray:
     """Per-pixel person index (H, W) int: 0 none, 1 the largest person, 2 the next, ... by the
     rule above (readings nearer than `max_depth_m`, 4-connected across depth steps below
     `edge_m`, regions of at least `min_pixels`)."""
@@ -141,7 +153,9 @@ def segment_people(depth_m: np.ndarray, max_depth_m: float = PEOPLE_MAX_DEPTH_M,
     down = near[:-1, :] & near[1:, :] & (np.abs(np.diff(depth_m, axis=0)) < edge_m)
     rows = np.concatenate([index[:, :-1][right], index[:-1, :][down]])
     cols = np.concatenate([index[:, 1:][right], index[1:, :][down]])
-    graph = scipy.sparse.coo_matrix((np.ones(len(rows), dtype=np.int8), (rows, cols)), shape=(depth_m.size, depth_m.size))
+    graph = scipy.sparse.coo_matrix(
+        (np.ones(len(rows), dtype=np.int8), (rows, cols)), shape=(depth_m.size, depth_m.size)
+    )
     _, region = scipy.sparse.csgraph.connected_components(graph, directed=False)
     region = region.reshape(depth_m.shape)
     ids, counts = np.unique(region[near], return_counts=True)
@@ -151,7 +165,9 @@ def segment_people(depth_m: np.ndarray, max_depth_m: float = PEOPLE_MAX_DEPTH_M,
     return people
 
 
-def zbuffer(points_camera: np.ndarray, camera: CameraConfig, footprint_px: np.ndarray | int = 1) -> tuple[np.ndarray, np.ndarray]:
+def zbuffer(
+    points_camera: np.ndarray, camera: CameraConfig, footprint_px: np.ndarray | int = 1
+) -> tuple[np.ndarray, np.ndarray]:
     """Forward projection of camera-frame points (N, 3) with a z-buffer: (depth_m (H, W), inf
     where no point lands; index (H, W) of the point seen there, −1 where none). A point covers
     the `footprint_px`×`footprint_px` pixels (per point or one for all, 1..MAX_FOOTPRINT_PX)
@@ -183,7 +199,9 @@ def zbuffer(points_camera: np.ndarray, camera: CameraConfig, footprint_px: np.nd
     return depth.reshape(H, W), index.reshape(H, W)
 
 
-def grid_footprint(pixels_uv: np.ndarray, depth_m: np.ndarray, mask: np.ndarray, edge_m: float = PEOPLE_EDGE_M) -> np.ndarray:
+def grid_footprint(
+    pixels_uv: np.ndarray, depth_m: np.ndarray, mask: np.ndarray, edge_m: float = PEOPLE_EDGE_M
+) -> np.ndarray:
     """The splat (pixels, per pixel of `mask`) of a depth image's points re-projected to
     `pixels_uv` (H, W, 2): how far apart its projection lands from those of its right and lower
     neighbours on the same surface (in the mask, depth step below `edge_m`), rounded up,

@@ -87,8 +87,9 @@ class Scene(ABC):
     def state(self, phase: float) -> SceneState:
         """Joints and props at `phase` in [0, 1]."""
 
-    def render(self, state: SceneState, camera: CameraConfig, kinect: KinectModel,
-               rng: np.random.Generator) -> RenderedFrame:
+    def render(
+        self, state: SceneState, camera: CameraConfig, kinect: KinectModel, rng: np.random.Generator
+    ) -> RenderedFrame:
         """The frame the sensor sees of `state`: ray-cast robot meshes and props through the
         Kinect model, truth from the same hits."""
         bodies = self.world.meshes.bodies(state.q) + state.props

@@ -104,7 +104,10 @@ class HandOccluding(_HandApproach):
 
 class BoxInGripperHandLeft(_HandApproach):
     name = "box_in_gripper_hand_left"
-    description = "the right gripper holds a box (the object to operate) while a hand nears the left arm to 8 cm (seeded: 6-11 cm)"
+    description = (
+        "the right gripper holds a box (the object to operate) while a hand nears the left arm to 8 cm "
+        "(seeded: 6-11 cm)"
+    )
     gap_m, gap_range_m = 0.08, (0.06, 0.11)
 
     def direction(self):
@@ -127,8 +130,10 @@ class HandPassing(Scene):
         super().__init__(world, rng)
         self.gap_m = self.uniform(self.gap_m, 0.45, 0.55, name="gap_m")
         target = forearm_point(world, LEFT, self.q_ready, self.uniform(0.5, 0.3, 0.7, name="target_along_forearm"))
-        self.motion = (self.uniform(0.2, 0.15, 0.3, name="motion_start_phase"),
-                       self.uniform(0.9, 0.8, 0.95, name="motion_end_phase"))
+        self.motion = (
+            self.uniform(0.2, 0.15, 0.3, name="motion_start_phase"),
+            self.uniform(0.9, 0.8, 0.95, name="motion_end_phase"),
+        )
         outward = draw_direction(self, PASSING_OUTWARD_BASE, 15.0)
         self.path = passing_path(world, self.q_ready, target, self.gap_m, outward)
 
@@ -139,7 +144,10 @@ class HandPassing(Scene):
 
 class SleeveLeftArm(Scene):
     name = "sleeve_left_arm"
-    description = "a sleeve (not in the URDF, 1.5 cm over the link's hull; seeded: 1-2 cm) on the left forearm while the arm moves; no obstacle"
+    description = (
+        "a sleeve (not in the URDF, 1.5 cm over the link's hull; seeded: 1-2 cm) on the left forearm while the "
+        "arm moves; no obstacle"
+    )
     thickness_m = 0.015
     link = "left_upper_forearm"  # the forearm, from joint w0 to joint w1
 
@@ -148,7 +156,11 @@ class SleeveLeftArm(Scene):
         self.thickness_m = self.uniform(self.thickness_m, 0.01, 0.02, name="thickness_m")
         self.swing = self.uniform(1.0, 0.7, 1.2, name="swing_scale")
         T_link_base = np.linalg.inv(world.T_base_link(self.link, self.q_ready))
-        parts = [b.mesh_base.copy().apply_transform(T_link_base) for b in world.meshes.bodies(self.q_ready) if b.link == self.link]
+        parts = [
+            b.mesh_base.copy().apply_transform(T_link_base)
+            for b in world.meshes.bodies(self.q_ready)
+            if b.link == self.link
+        ]
         self.sleeve = props.Sleeve(trimesh.util.concatenate(parts), self.thickness_m, self.link, LEFT)
 
     def joints(self, phase: float) -> np.ndarray:
@@ -169,8 +181,14 @@ class ArmMovingObstacleStatic(Scene):
         super().__init__(world, rng)
         self.gap_m = self.uniform(self.gap_m, 0.09, 0.16, name="gap_m")
         self.swing = self.uniform(1.0, 0.7, 1.1, name="swing_scale")
-        self.path = ApproachPath(world, LEFT, self.q_ready, self.left_forearm_middle(self.q_ready),
-                                 draw_direction(self, (0.5, 1.0, 0.3), 20.0), self.gap_m)
+        self.path = ApproachPath(
+            world,
+            LEFT,
+            self.q_ready,
+            self.left_forearm_middle(self.q_ready),
+            draw_direction(self, (0.5, 1.0, 0.3), 20.0),
+            self.gap_m,
+        )
 
     def joints(self, phase: float) -> np.ndarray:
         wave = self.swing * np.sin(2 * np.pi * 1.5 * phase)
@@ -183,8 +201,10 @@ class ArmMovingObstacleStatic(Scene):
 
 class TwoHands(Scene):
     name = "two_hands"
-    description = ("a hand at each forearm at once: stops 5 cm from the left (seeded: 4-7 cm) and 9 cm from the "
-                   "right (seeded: 8-12 cm)")
+    description = (
+        "a hand at each forearm at once: stops 5 cm from the left (seeded: 4-7 cm) and 9 cm from the "
+        "right (seeded: 8-12 cm)"
+    )
     nominal_gaps_m = {LEFT: 0.05, RIGHT: 0.09}
     gap_ranges_m = {LEFT: (0.04, 0.07), RIGHT: (0.08, 0.12)}
     directions_base = {LEFT: (0.4, 1.0, 0.5), RIGHT: (0.4, -1.0, 0.5)}  # from the front, outside and above each arm
@@ -194,17 +214,22 @@ class TwoHands(Scene):
         self.hands, self.paths, self.motions, self.gaps_m = {}, {}, {}, {}
         for arm, side in ((LEFT, "left"), (RIGHT, "right")):
             self.gaps_m[arm] = self.uniform(self.nominal_gaps_m[arm], *self.gap_ranges_m[arm], name=f"{side}_gap_m")
-            target = forearm_point(world, arm, self.q_ready,
-                                   self.uniform(0.5, 0.3, 0.7, name=f"{side}_target_along_forearm"))
+            target = forearm_point(
+                world, arm, self.q_ready, self.uniform(0.5, 0.3, 0.7, name=f"{side}_target_along_forearm")
+            )
             self.motions[arm] = draw_motion(self, prefix=f"{side}_")
             direction = draw_direction(self, self.directions_base[arm], 20.0, prefix=f"{side}_")
             self.paths[arm] = ApproachPath(world, arm, self.q_ready, target, direction, self.gaps_m[arm])
             self.hands[arm] = props.HumanHand(f"{side}_hand")
 
     def state(self, phase: float) -> SceneState:
-        hands = [body for arm, hand in self.hands.items()
-                 for body in hand.bodies(self.paths[arm].palm_base(smoothstep(phase, *self.motions[arm])),
-                                         self.paths[arm].direction_base)]
+        hands = [
+            body
+            for arm, hand in self.hands.items()
+            for body in hand.bodies(
+                self.paths[arm].palm_base(smoothstep(phase, *self.motions[arm])), self.paths[arm].direction_base
+            )
+        ]
         return SceneState(self.q_ready, self.background() + hands)
 
 
@@ -222,8 +247,16 @@ class ThinPole(Scene):
         axis = draw_direction(self, (0.0, 0.3, 1.0), 20.0, prefix="axis_")  # nearly upright, leaning outwards
         self.R_base_pole = props.rotation_taking_x_to(axis)
         direction = draw_direction(self, (1.0, 0.3, 0.2), 15.0)  # from the front (the camera's side)
-        self.path = ApproachPath(world, LEFT, self.q_ready, target, direction, self.gap_m, start_distance_m=0.4,
-                                 gap_at=lambda p: world.prop_gap([self.pole_body(p)], LEFT, self.q_ready))
+        self.path = ApproachPath(
+            world,
+            LEFT,
+            self.q_ready,
+            target,
+            direction,
+            self.gap_m,
+            start_distance_m=0.4,
+            gap_at=lambda p: world.prop_gap([self.pole_body(p)], LEFT, self.q_ready),
+        )
 
     def pole_body(self, centre_base: np.ndarray) -> Body:
         return self.pole.body(props.pose(self.R_base_pole, centre_base))
@@ -238,8 +271,10 @@ class ThrownBall(Scene):
     flies at its speed when rendered at the default frame count."""
 
     name = "thrown_ball"
-    description = ("a 7 cm ball thrown at 4 m/s (seeded: 3.5-4.5) passes 5 cm (seeded: 3-7 cm) outside the left "
-                   "forearm, ~2.5 s in (seeded: 2-2.8 s); in flight for 0.7 s")
+    description = (
+        "a 7 cm ball thrown at 4 m/s (seeded: 3.5-4.5) passes 5 cm (seeded: 3-7 cm) outside the left "
+        "forearm, ~2.5 s in (seeded: 2-2.8 s); in flight for 0.7 s"
+    )
     default_frames = 120
     gap_m = 0.05
     diameter_m = 0.07
@@ -253,9 +288,17 @@ class ThrownBall(Scene):
         target = forearm_point(world, LEFT, self.q_ready, self.uniform(0.5, 0.3, 0.7, name="target_along_forearm"))
         nearest_s = self.uniform(2.5, 2.0, 2.8, name="nearest_time_s")
         velocity = draw_direction(self, (-1.0, -0.1, -0.3), 10.0, prefix="velocity_")  # towards the robot, falling
-        outward = np.array([0.0, 1.0, 0.0]) - velocity * velocity[1] / (velocity @ velocity)  # outside, across the flight
-        self.path = BallisticPath(lambda p: world.sphere_gap(p, 0.5 * self.diameter_m, LEFT, self.q_ready),
-                                  target, outward, velocity, self.speed_mps, self.gap_m)
+        outward = np.array([0.0, 1.0, 0.0]) - velocity * velocity[1] / (
+            velocity @ velocity
+        )  # outside, across the flight
+        self.path = BallisticPath(
+            lambda p: world.sphere_gap(p, 0.5 * self.diameter_m, LEFT, self.q_ready),
+            target,
+            outward,
+            velocity,
+            self.speed_mps,
+            self.gap_m,
+        )
         self.nearest_frame = round(nearest_s * FRAME_RATE_HZ)  # a frame sees the ball at its nearest
         self.pass_time_s = self.nearest_frame / FRAME_RATE_HZ - self.path.t_nearest_s
 
@@ -280,14 +323,27 @@ class BoxCarriedPast(Scene):
         self.box = props.obstacle_box("carried_box", self.extents_m)
         self.gap_m = self.uniform(self.gap_m, 0.07, 0.14, name="gap_m")
         fraction = self.uniform(0.5, 0.2, 0.8, name="target_along_forearm")
-        target = 0.5 * (forearm_point(world, LEFT, self.q_ready, fraction) + forearm_point(world, RIGHT, self.q_ready, fraction))
+        target = 0.5 * (
+            forearm_point(world, LEFT, self.q_ready, fraction) + forearm_point(world, RIGHT, self.q_ready, fraction)
+        )
         yaw = self.uniform(0.0, -15.0, 15.0, name="yaw_deg") * DEG
         self.R_base_box = trimesh.transformations.rotation_matrix(yaw, [0, 0, 1])[:3, :3]
-        self.motion = (self.uniform(0.25, 0.2, 0.35, name="motion_start_phase"),
-                       self.uniform(0.85, 0.75, 0.9, name="motion_end_phase"))
+        self.motion = (
+            self.uniform(0.25, 0.2, 0.35, name="motion_start_phase"),
+            self.uniform(0.85, 0.75, 0.9, name="motion_end_phase"),
+        )
         outward = draw_direction(self, (1.0, 0.0, 0.15), 10.0)
-        self.path = PassingPath(world, LEFT, self.q_ready, target, outward, (0.0, -1.0, 0.0), self.gap_m, travel_m=2.0,
-                                swept_gap=self.swept_gap)
+        self.path = PassingPath(
+            world,
+            LEFT,
+            self.q_ready,
+            target,
+            outward,
+            (0.0, -1.0, 0.0),
+            self.gap_m,
+            travel_m=2.0,
+            swept_gap=self.swept_gap,
+        )
 
     def box_body(self, centre_base: np.ndarray) -> Body:
         return self.box.body(props.pose(self.R_base_box, centre_base))
@@ -306,8 +362,9 @@ class BoxCarriedPast(Scene):
 
 class ArmTowardObstacle(Scene):
     name = "arm_toward_obstacle"
-    description = ("the left arm swings forward (joint s0) towards a box held still and stops 4 cm (seeded: 2-6 cm) "
-                   "short of it")
+    description = (
+        "the left arm swings forward (joint s0) towards a box held still and stops 4 cm (seeded: 2-6 cm) short of it"
+    )
     gap_m = 0.04
     extents_m = (0.2, 0.2, 0.2)
 
@@ -321,7 +378,9 @@ class ArmTowardObstacle(Scene):
         start, end = forearm_point(world, LEFT, self.q_ready, fraction), forearm_point(world, LEFT, q_full, fraction)
         box = props.obstacle_box("held_box_obstacle", self.extents_m)
         R = props.rotation_taking_x_to(end - start)
-        centre = point_at_gap(lambda p: world.prop_gap([box.body(props.pose(R, p))], LEFT, q_full), end, end - start, 0.005)
+        centre = point_at_gap(
+            lambda p: world.prop_gap([box.body(props.pose(R, p))], LEFT, q_full), end, end - start, 0.005
+        )
         self.box = box.body(props.pose(R, centre))  # 5 mm from the arm at the end of the unobstructed swing
         self.stop = JointStop(world, LEFT, self.q_ready, q_full - self.q_ready, [self.box], self.gap_m)
 
@@ -331,8 +390,9 @@ class ArmTowardObstacle(Scene):
 
 class HandNearHeldObject(Scene):
     name = "hand_near_held_object"
-    description = ("the right gripper holds a can (the object to operate) and a hand comes to 5 cm (seeded: 3-7 cm) "
-                   "of the can")
+    description = (
+        "the right gripper holds a can (the object to operate) and a hand comes to 5 cm (seeded: 3-7 cm) of the can"
+    )
     gap_m = 0.05
 
     def __init__(self, world: World, rng: np.random.Generator | None = None):
@@ -342,8 +402,15 @@ class HandNearHeldObject(Scene):
         self.motion = draw_motion(self)
         direction = draw_direction(self, (1.0, -0.4, 0.2), 20.0)  # from the front, outside the right arm
         can_centre = self.can.mesh_base.bounding_box.centroid
-        self.path = ApproachPath(world, RIGHT, self.q_ready, can_centre, direction, self.gap_m,
-                                 gap_at=lambda p: self.hand_gap_to_can(p, direction))
+        self.path = ApproachPath(
+            world,
+            RIGHT,
+            self.q_ready,
+            can_centre,
+            direction,
+            self.gap_m,
+            gap_at=lambda p: self.hand_gap_to_can(p, direction),
+        )
 
     def hand_gap_to_can(self, palm_base: np.ndarray, direction_base: np.ndarray) -> float:
         return min(self.world.mesh_gap(body, self.can) for body in self.hand.bodies(palm_base, direction_base))
@@ -355,8 +422,10 @@ class HandNearHeldObject(Scene):
 
 class CameraBeside(_HandApproach):
     name = "camera_beside"
-    description = ("a hand approaches the left forearm from the front to 7 cm (seeded: 5-10 cm), seen by a camera "
-                   "beside the robot (90° round its vertical axis on the left; seeded: 75-105°)")
+    description = (
+        "a hand approaches the left forearm from the front to 7 cm (seeded: 5-10 cm), seen by a camera "
+        "beside the robot (90° round its vertical axis on the left; seeded: 75-105°)"
+    )
     gap_m, gap_range_m = 0.07, (0.05, 0.10)
     look_at_base = np.array([0.25, 0.0, 0.15])
     eye_offset_base = np.array([2.25, 0.0, 0.4])  # the default camera's offset from where it looks
@@ -377,8 +446,10 @@ class CameraBeside(_HandApproach):
 
 class CalibrationError(_HandApproach):
     name = "calibration_error"
-    description = ("a hand approaches the left forearm to 7 cm (seeded: 5-10 cm); the recorded camera pose is off "
-                   "the true one by 2 cm and 1.5° (seeded: the directions of both)")
+    description = (
+        "a hand approaches the left forearm to 7 cm (seeded: 5-10 cm); the recorded camera pose is off "
+        "the true one by 2 cm and 1.5° (seeded: the directions of both)"
+    )
     gap_m, gap_range_m = 0.07, (0.05, 0.10)
     translation_error_m = 0.02
     rotation_error_deg = 1.5
@@ -388,7 +459,9 @@ class CalibrationError(_HandApproach):
         axis = self.unit_vector((0.0, 90.0), "rotation_axis")  # nominal: the camera's y (a yaw error)
         shift = self.unit_vector((0.0, 0.0), "translation")  # nominal: the camera's x (sideways)
         self.T_recorded_true = np.eye(4)  # the error, in the camera frame: T_recorded = error · T_true
-        self.T_recorded_true[:3, :3] = trimesh.transformations.rotation_matrix(self.rotation_error_deg * DEG, axis)[:3, :3]
+        self.T_recorded_true[:3, :3] = trimesh.transformations.rotation_matrix(self.rotation_error_deg * DEG, axis)[
+            :3, :3
+        ]
         self.T_recorded_true[:3, 3] = self.translation_error_m * shift
 
     def unit_vector(self, nominal: tuple[float, float], name: str) -> np.ndarray:
@@ -403,17 +476,32 @@ class CalibrationError(_HandApproach):
         return self.T_recorded_true @ self.T_camera_base_true
 
 
-def passing_path(world: World, q: np.ndarray, target_base: np.ndarray, gap_m: float,
-                 outward_base=PASSING_OUTWARD_BASE) -> PassingPath:
+def passing_path(
+    world: World, q: np.ndarray, target_base: np.ndarray, gap_m: float, outward_base=PASSING_OUTWARD_BASE
+) -> PassingPath:
     """A sideways pass in front of (towards the camera from) and a little above the left arm."""
     return PassingPath(world, LEFT, q, target_base, outward_base=outward_base, along_base=(0.0, -1.0, 0.0), gap_m=gap_m)
 
 
 SCENES: dict[str, type[Scene]] = {
     cls.name: cls
-    for cls in (HandApproachForearm, HandNearElbow, HandPassing, SleeveLeftArm, BoxInGripperHandLeft,
-                ArmMovingObstacleStatic, HandOccluding, TwoHands, ThinPole, ThrownBall, BoxCarriedPast,
-                ArmTowardObstacle, HandNearHeldObject, CameraBeside, CalibrationError)
+    for cls in (
+        HandApproachForearm,
+        HandNearElbow,
+        HandPassing,
+        SleeveLeftArm,
+        BoxInGripperHandLeft,
+        ArmMovingObstacleStatic,
+        HandOccluding,
+        TwoHands,
+        ThinPole,
+        ThrownBall,
+        BoxCarriedPast,
+        ArmTowardObstacle,
+        HandNearHeldObject,
+        CameraBeside,
+        CalibrationError,
+    )
 }
 
 

@@ -21,8 +21,15 @@ SCENE_FILE = "scene.json"
 
 def recording_meta(world: World, camera: CameraConfig, T_camera_base: np.ndarray) -> RecordingMeta:
     return RecordingMeta(
-        width=camera.width, height=camera.height, fx=camera.fx, fy=camera.fy, cx=camera.cx, cy=camera.cy,
-        depth_unit_m=0.001, T_camera_base=T_camera_base, joint_names=list(world.robot.joint_names),
+        width=camera.width,
+        height=camera.height,
+        fx=camera.fx,
+        fy=camera.fy,
+        cx=camera.cx,
+        cy=camera.cy,
+        depth_unit_m=0.001,
+        T_camera_base=T_camera_base,
+        joint_names=list(world.robot.joint_names),
         robot=world.robot.name,
     )
 
@@ -30,14 +37,29 @@ def recording_meta(world: World, camera: CameraConfig, T_camera_base: np.ndarray
 def scene_description(scene: Scene, seed: int, nominal: bool) -> dict:
     """What scene.json says of a simulated recording: the scene, its seed and free parameters, and
     the camera pose it was rendered with beside the one the recording's meta gives."""
-    return {"scene": scene.name, "description": scene.description, "seed": seed, "nominal": nominal,
-            "parameters": scene.parameters(), "T_camera_base_true": scene.T_camera_base_true.tolist(),
-            "T_camera_base_recorded": scene.T_camera_base_recorded.tolist()}
+    return {
+        "scene": scene.name,
+        "description": scene.description,
+        "seed": seed,
+        "nominal": nominal,
+        "parameters": scene.parameters(),
+        "T_camera_base_true": scene.T_camera_base_true.tolist(),
+        "T_camera_base_recorded": scene.T_camera_base_recorded.tolist(),
+    }
 
 
-def simulate(world: World, scene_name: str, out_dir: Path, camera: CameraConfig, frames: int | None = None,
-             seed: int = 0, kinect: KinectModel | None = None, overwrite: bool = False,
-             progress: Callable[[int, int], None] | None = None, nominal: bool = False) -> Path:
+def simulate(
+    world: World,
+    scene_name: str,
+    out_dir: Path,
+    camera: CameraConfig,
+    frames: int | None = None,
+    seed: int = 0,
+    kinect: KinectModel | None = None,
+    overwrite: bool = False,
+    progress: Callable[[int, int], None] | None = None,
+    nominal: bool = False,
+) -> Path:
     """Render `frames` frames (the scene's default when None) of `scene_name` at 30 Hz into the
     recording `out_dir`, written atomically, with the scene's description in `out_dir`/scene.json;
     an existing `out_dir` other than an empty one is replaced only with `overwrite` (`outputs`).
@@ -56,8 +78,13 @@ def simulate(world: World, scene_name: str, out_dir: Path, camera: CameraConfig,
         for i in range(n):
             state = scene.state(i / (n - 1) if n > 1 else 1.0)
             frame = scene.render(state, camera, kinect, rng)
-            writer.add(i / FRAME_RATE_HZ, frame.depth, state.q, truth_labels=frame.truth_labels,
-                       truth_arms={name: truth.to_json() for name, truth in frame.truth_arms.items()})
+            writer.add(
+                i / FRAME_RATE_HZ,
+                frame.depth,
+                state.q,
+                truth_labels=frame.truth_labels,
+                truth_arms={name: truth.to_json() for name, truth in frame.truth_arms.items()},
+            )
             if progress:
                 progress(i + 1, n)
         write_json_atomic(writer.staging / SCENE_FILE, scene_description(scene, seed, nominal))

@@ -29,7 +29,11 @@ class ArmTruth:
     def to_json(self) -> dict:
         if self.distance is None:
             return {"distance": None, "p_robot": None, "p_obstacle": None}
-        return {"distance": self.distance, "p_robot": self.p_robot_base.tolist(), "p_obstacle": self.p_obstacle_base.tolist()}
+        return {
+            "distance": self.distance,
+            "p_robot": self.p_robot_base.tolist(),
+            "p_obstacle": self.p_obstacle_base.tolist(),
+        }
 
 
 def _bvh(vertices: np.ndarray, triangles: np.ndarray):
@@ -103,7 +107,9 @@ def truth_labels(hits: DepthHits, bodies: list[Body], depth: np.ndarray) -> np.n
     return labels
 
 
-def visible_obstacle_points_base(hits: DepthHits, bodies: list[Body], depth: np.ndarray, T_camera_base: np.ndarray) -> np.ndarray:
+def visible_obstacle_points_base(
+    hits: DepthHits, bodies: list[Body], depth: np.ndarray, T_camera_base: np.ndarray
+) -> np.ndarray:
     """The true surface points of obstacle bodies at pixels where the sensor has a reading."""
     kinds = np.array([b.kind for b in bodies] + [LABEL_NONE])
     mask = (kinds[np.where(hits.body >= 0, hits.body, len(bodies))] == LABEL_OBSTACLE) & (depth > 0)
@@ -112,8 +118,9 @@ def visible_obstacle_points_base(hits: DepthHits, bodies: list[Body], depth: np.
     return (p_camera - t) @ R  # R^T (p - t), row-wise
 
 
-def frame_truth(surfaces: ArmSurfaces, hits: DepthHits, bodies: list[Body], depth: np.ndarray,
-                T_camera_base: np.ndarray) -> tuple[np.ndarray, dict[str, ArmTruth]]:
+def frame_truth(
+    surfaces: ArmSurfaces, hits: DepthHits, bodies: list[Body], depth: np.ndarray, T_camera_base: np.ndarray
+) -> tuple[np.ndarray, dict[str, ArmTruth]]:
     """Labels and the per-arm truth of one frame."""
     points = visible_obstacle_points_base(hits, bodies, depth, T_camera_base)
     arms = {name: surfaces.distance(bodies, i + 1, points) for i, name in enumerate(ARMS)}

@@ -11,10 +11,10 @@ import numpy as np
 
 from baxter_guard.camera import default_T_camera_base, invert_transform
 from baxter_guard.poses import baxter_ready
+from baxter_guard.result import LABEL_ROBOT
 from baxter_guard.robot import Robot
 from baxter_guard.sim.meshes import BaxterMeshes, Body
 from baxter_guard.sim.props import PALM_RADIUS_M
-from baxter_guard.result import LABEL_ROBOT
 from baxter_guard.sim.truth import ArmSurfaces, _bvh, _transform
 
 LEFT, RIGHT = 1, 2
@@ -26,13 +26,19 @@ class World:
     meshes: BaxterMeshes
     surfaces: ArmSurfaces
     T_camera_base: np.ndarray
-    _mesh_models: dict = field(default_factory=dict, repr=False)  # id(mesh) -> (mesh, BVH); the mesh keeps the id unique
+    _mesh_models: dict = field(
+        default_factory=dict, repr=False
+    )  # id(mesh) -> (mesh, BVH); the mesh keeps the id unique
     _last_posed: tuple[bytes, list[Body]] | None = field(default=None, repr=False)
 
     @classmethod
     def create(cls, robot: Robot, meshes: BaxterMeshes | None = None, T_camera_base: np.ndarray | None = None) -> World:
-        return cls(robot, meshes or BaxterMeshes(robot), ArmSurfaces(),
-                   default_T_camera_base() if T_camera_base is None else np.asarray(T_camera_base, float))
+        return cls(
+            robot,
+            meshes or BaxterMeshes(robot),
+            ArmSurfaces(),
+            default_T_camera_base() if T_camera_base is None else np.asarray(T_camera_base, float),
+        )
 
     @property
     def camera_position_base(self) -> np.ndarray:
@@ -61,7 +67,9 @@ class World:
             self._last_posed = (key, self.meshes.bodies(q))
         return self._last_posed[1]
 
-    def sphere_gap(self, centre_base: np.ndarray, radius_m: float, arm: int, q: np.ndarray, worn: list[Body] = ()) -> float:
+    def sphere_gap(
+        self, centre_base: np.ndarray, radius_m: float, arm: int, q: np.ndarray, worn: list[Body] = ()
+    ) -> float:
         """Gap between a sphere and arm `arm`'s true surface (negative inside)."""
         bodies = self.posed(q) + list(worn)
         return self.surfaces.sphere_gap(bodies, arm, centre_base, radius_m)
@@ -77,7 +85,11 @@ class World:
             vertices = body.mesh.vertices
             centre = 0.5 * (vertices.min(axis=0) + vertices.max(axis=0))
             entry = self._mesh_models[id(body.mesh)] = (
-                body.mesh, _bvh(vertices, body.mesh.faces), centre, float(np.linalg.norm(vertices - centre, axis=1).max()))
+                body.mesh,
+                _bvh(vertices, body.mesh.faces),
+                centre,
+                float(np.linalg.norm(vertices - centre, axis=1).max()),
+            )
         return entry[1:]
 
     def mesh_gap(self, a: Body, b: Body) -> float:
@@ -85,8 +97,16 @@ class World:
         import coal
 
         (model_a, _, _), (model_b, _, _) = self._model(a), self._model(b)
-        return float(coal.distance(model_a, _transform(a.T_base_body), model_b, _transform(b.T_base_body),
-                                   coal.DistanceRequest(), coal.DistanceResult()))
+        return float(
+            coal.distance(
+                model_a,
+                _transform(a.T_base_body),
+                model_b,
+                _transform(b.T_base_body),
+                coal.DistanceRequest(),
+                coal.DistanceResult(),
+            )
+        )
 
     def prop_gap(self, props: list[Body], arm: int, q: np.ndarray, transient: bool = False) -> float:
         """Exact distance between the meshes of `props` and arm `arm`'s true surface at joints `q`.
@@ -97,8 +117,12 @@ class World:
         for prop in props:
             for body in arm_bodies:
                 (_, centre_p, radius_p), (_, centre_b, radius_b) = self._model(prop), self._model(body)
-                between = np.linalg.norm(prop.T_base_body[:3, :3] @ centre_p + prop.T_base_body[:3, 3]
-                                         - body.T_base_body[:3, :3] @ centre_b - body.T_base_body[:3, 3])
+                between = np.linalg.norm(
+                    prop.T_base_body[:3, :3] @ centre_p
+                    + prop.T_base_body[:3, 3]
+                    - body.T_base_body[:3, :3] @ centre_b
+                    - body.T_base_body[:3, 3]
+                )
                 pairs.append((between - radius_p - radius_b, prop, body))
         best = np.inf
         for lower_bound, prop, body in sorted(pairs, key=lambda pair: pair[0]):
@@ -110,14 +134,26 @@ class World:
                 self._mesh_models.pop(id(prop.mesh), None)
         return best
 
-    def palm_at_gap(self, target_base: np.ndarray, direction_base: np.ndarray, gap_m: float, arm: int,
-                    q: np.ndarray, worn: list[Body] = ()) -> np.ndarray:
+    def palm_at_gap(
+        self,
+        target_base: np.ndarray,
+        direction_base: np.ndarray,
+        gap_m: float,
+        arm: int,
+        q: np.ndarray,
+        worn: list[Body] = (),
+    ) -> np.ndarray:
         """The palm centre on the ray target + s·direction (s > 0) whose gap to the arm is gap_m."""
         return point_at_gap(lambda p: self.palm_gap(p, arm, q, worn), target_base, direction_base, gap_m)
 
 
-def point_at_gap(gap_at: Callable[[np.ndarray], float], target_base: np.ndarray, direction_base: np.ndarray,
-                 gap_m: float, reach_m: float = 1.5) -> np.ndarray:
+def point_at_gap(
+    gap_at: Callable[[np.ndarray], float],
+    target_base: np.ndarray,
+    direction_base: np.ndarray,
+    gap_m: float,
+    reach_m: float = 1.5,
+) -> np.ndarray:
     """The point on the ray target + s·direction (0 < s <= reach_m) where `gap_at(point)` (the gap
     of a prop placed there) reaches gap_m (bisection; the gap grows along the ray once the prop
     has left the arm)."""
