@@ -114,7 +114,7 @@ def frames(test_robot):
     return [rendered(test_robot, SMALL, gap_m=gap)[2].depth for gap in (0.05, 0.2)]
 
 
-@bounded(100)
+@bounded(300)
 @given(data=st.data())
 def test_step_on_arbitrary_depth_and_joints_never_crashes_nor_gives_nan(test_robot, data):
     guard = Guard(CONFIG, test_robot, T_camera_base=T_CAMERA_BASE)
@@ -126,7 +126,7 @@ def test_step_on_arbitrary_depth_and_joints_never_crashes_nor_gives_nan(test_rob
         q = data.draw(st.just(q) | joint_vectors(test_robot), "q")
 
 
-@bounded(60)
+@bounded(100)
 @given(q=st.data(), which=st.integers(0, 1))
 def test_real_scenes_with_arbitrary_joints_give_finite_distances(test_robot, frames, q, which):
     guard = Guard(CONFIG, test_robot, T_camera_base=T_CAMERA_BASE)
@@ -135,7 +135,7 @@ def test_real_scenes_with_arbitrary_joints_give_finite_distances(test_robot, fra
     assert_finite_result(result)
 
 
-@bounded(12)
+@bounded(30)
 @given(depth=depth_images(shape=(480, 640)), q=st.data())
 def test_baxter_at_the_default_camera_never_gives_nan(baxter, depth, q):
     guard = Guard(GuardConfig(), baxter, T_camera_base=T_CAMERA_BASE)
