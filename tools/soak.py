@@ -266,6 +266,7 @@ def main(argv: list[str] | None = None) -> int:
         load_start = os.getloadavg()
         watched = [os.getpid(), daemon.pid, master.pid]
         cpu_start = cpu_seconds(watched)
+        daemon_cpu_start = cpu_seconds([daemon.pid])[1]
         published, rss, reports = 0, [], []
         next_report, next_rss = start + args.report_every, start
         warm: dict | None = None
@@ -313,6 +314,7 @@ def main(argv: list[str] | None = None) -> int:
         processed, dropped, rejected = log.counters()
         rss.append((time.monotonic() - start, rss_mb(daemon.pid)))
         busy, own = (end - begin for end, begin in zip(cpu_seconds(watched), cpu_start))
+        daemon_cpu = cpu_seconds([daemon.pid])[1] - daemon_cpu_start
         elapsed = time.monotonic() - start
         with latency_lock:
             all_latencies = [ms for _, ms in latencies_ms]
@@ -345,6 +347,9 @@ def main(argv: list[str] | None = None) -> int:
             "latency_ms": percentiles(all_latencies),
             # the daemon's own: frame in hand to results published, per second; the median of its p50s
             "processing_ms_p50": median([m["processing_ms_p50"] for m in log.metrics]),
+            # CPU time of the daemon (every thread) per frame processed: above 1000 / rate_hz ms its
+            # loop cannot keep the rate on one core
+            "daemon_cpu_ms_per_frame": round(1000.0 * daemon_cpu / max(processed, 1), 2),
             "rss_mb": {
                 "start": round(rss[0][1], 1),
                 "at_warmup": round(warm["rss_mb"], 1),
@@ -353,6 +358,7 @@ def main(argv: list[str] | None = None) -> int:
                 "growth_after_warmup": round(max(after_warm) - warm["rss_mb"], 2),
             },
             "warmup_s": args.warmup,
+            "daemon_warnings": log.other[:20],
             "reports": reports,
         }
         text = json.dumps(summary, indent=2)
