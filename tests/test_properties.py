@@ -607,13 +607,8 @@ def test_deeply_nested_calibration_json_is_a_calibration_error(tmp_path):
         load_calibration(tmp_path / "calibration.json")
 
 
-@pytest.mark.xfail(
-    strict=True,
-    raises=RecursionError,
-    reason="load_config catches the parsers' decode errors but not their RecursionError",
-)
 @pytest.mark.parametrize("name, text", [("guard.toml", "a = " + "[" * DEEP), ("guard.yaml", "[" * DEEP)])
 def test_deeply_nested_config_is_a_config_error(tmp_path, name, text):
     (tmp_path / name).write_text(text)
-    with pytest.raises(ConfigError, match=name):
+    with pytest.raises(ConfigError, match=rf"{name}' is not valid .*: nested too deeply"):
         load_config(tmp_path / name)

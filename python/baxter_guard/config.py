@@ -383,6 +383,8 @@ def load_config(path: str | Path | None = None) -> GuardConfig:
             raise ConfigError(f"config file '{path}': unknown format '{suffix}' (use .toml, .yaml or .yml)")
     except (tomllib.TOMLDecodeError, yaml.YAMLError) as e:
         raise ConfigError(f"config file '{path}' is not valid {suffix[1:].upper()}: {e}") from None
+    except RecursionError:
+        raise ConfigError(f"config file '{path}' is not valid {suffix[1:].upper()}: nested too deeply") from None
     return config_from_dict(data, source=f"config file '{path}'")
 
 
