@@ -1,4 +1,4 @@
-"""The quality measures of DESIGN §5 on hand-made numbers."""
+"""The quality measures of docs/metrics.md on hand-made numbers."""
 
 from __future__ import annotations
 
