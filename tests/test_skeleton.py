@@ -116,3 +116,11 @@ def test_end_effector_axes_are_the_gripper_frames_z_in_the_camera_frame(baxter):
         np.testing.assert_allclose(
             s.end_effector_axes_camera[row], T_camera_base[:3, :3] @ T_base_gripper[:3, 2], atol=1e-12
         )
+
+
+def test_segment_start_frames_follow_the_segments(baxter, test_robot):
+    for robot in (baxter, test_robot):
+        names = robot.skeleton.segment_names
+        starts = robot.skeleton.segment_start_frames
+        assert len(starts) == len(names)
+        assert all(name.split(": ", 1)[1].startswith(f"{start} -> ") for name, start in zip(names, starts))

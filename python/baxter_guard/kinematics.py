@@ -148,6 +148,12 @@ class SkeletonModel:
     def segment_names(self) -> list[str]:
         return self._model.segment_names
 
+    @property
+    def segment_start_frames(self) -> list[str]:
+        """The link frame each segment starts in, segment order (chains in order, consecutive
+        points of a chain): the segment's points move with that link."""
+        return [point.frame for chain in self.spec.chains for point in chain.points[:-1]]
+
     def compute(self, q: np.ndarray, T_camera_base: np.ndarray | None = None) -> SkeletonFrame:
         """The skeleton for joint vector q (joint_names order), in the camera frame (eq. 3);
         T_camera_base None gives it in the base frame."""

@@ -32,12 +32,6 @@ def arm_controllers(robot: Robot, config: AvoidanceConfig, dt: float) -> dict[st
     return controllers
 
 
-def _start_link(segment_name: str) -> str:
-    """'left_arm: left_link2 -> left_link3' -> 'left_link2': a segment's points are fixed in its
-    start link (the next link's origin is its joint, fixed in the start link)."""
-    return segment_name.split(": ", 1)[1].split(" -> ", 1)[0]
-
-
 def arm_obstacle(
     robot: Robot, result: FrameResult, arm: str, q: np.ndarray, T_base_camera: np.ndarray
 ) -> Obstacle | None:
@@ -59,4 +53,4 @@ def arm_obstacle(
     )
     nearest = ids[np.argmin(np.linalg.norm(p_robot - (start + s[:, None] * axis), axis=1))]
     closing_speed_mps = 0.0 if a.closing_speed_mps is None else float(a.closing_speed_mps)
-    return Obstacle(p_robot, p_obstacle, _start_link(skeleton.segment_names[nearest]), closing_speed_mps)
+    return Obstacle(p_robot, p_obstacle, robot.skeleton.segment_start_frames[nearest], closing_speed_mps)
