@@ -345,9 +345,10 @@ def test_a_read_only_file_is_replaced_only_with_overwrite(tmp_path, pairs):
 
 @pytest.fixture(scope="module")
 def long_recording(tmp_path_factory, test_robot) -> Path:
-    """120 frames of the analytic scene: a replay with labels long enough to be stopped midway."""
+    """900 frames of the analytic scene: a replay with labels long enough to be stopped midway
+    also on an idle machine (120 frames could finish between the staging appearing and the signal)."""
     frames = scene_frames(test_robot)
-    frames = [{**frames[i % len(GAPS)], "t": i / 30} for i in range(120)]
+    frames = [{**frames[i % len(GAPS)], "t": i / 30} for i in range(900)]
     return write_scene_recording(tmp_path_factory.mktemp("long") / "rec", test_robot, frames)
 
 
@@ -361,11 +362,10 @@ def test_a_signal_during_replay_leaves_no_staging(tmp_path, long_recording, guar
         text=True,
     )
     deadline = time.monotonic() + 60
-    while not list(tmp_path.glob(".out.*.tmp")):
+    while not list(tmp_path.glob(".out.*.tmp/labels/*.png")):  # some label images are in the staging
         assert process.poll() is None, f"replay ended before staging was seen: {process.communicate()}"
-        assert time.monotonic() < deadline, "no staging directory after 60 s"
+        assert time.monotonic() < deadline, "no staged label image after 60 s"
         time.sleep(0.002)
-    time.sleep(0.05)  # some label images are in the staging
     process.send_signal(signum)
     _, stderr = process.communicate(timeout=60)
     assert process.returncode == 128 + signum, stderr  # the shell's convention for a signal
