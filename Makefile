@@ -45,7 +45,7 @@ setup: $(STAMPS)/extension $(STAMPS)/ros-path
 demo: setup
 	$(VENV)/bin/baxter-guard demo
 
-test: lint test-cpp test-python
+test: lint test-cpp sanitize test-python
 
 # Python by ruff (pyproject.toml [tool.ruff]), C++ by clang-format (.clang-format).
 CPP_FORMATTED = $(shell find cpp -name '*.cpp' -o -name '*.hpp')
