@@ -360,6 +360,9 @@ def test_a_signal_during_replay_leaves_no_staging(tmp_path, long_recording, guar
         stdout=subprocess.PIPE,
         stderr=subprocess.PIPE,
         text=True,
+        # A shell's background job (make test under nohup, CI) inherits SIGINT ignored, and replay
+        # rightly keeps ignoring it: give the child the disposition an interactive user's has.
+        preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL),
     )
     deadline = time.monotonic() + 60
     while not list(tmp_path.glob(".out.*.tmp/labels/*.png")):  # some label images are in the staging
