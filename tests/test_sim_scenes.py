@@ -22,6 +22,7 @@ from baxter_guard.sim.scenes import SCENES, build_scene
 from baxter_guard.sim.simulate import SCENE_FILE, simulate
 from baxter_guard.sim.truth import frame_truth
 from baxter_guard.sim.world import LEFT, RIGHT, World
+from conftest import kinect_data
 from mesh_raycast import first_hits
 from triangle_distance import point_mesh_distance, points_mesh_distance
 
@@ -38,9 +39,25 @@ def world(baxter) -> World:
     return World.create(baxter)
 
 
+class Scenes:
+    """The scenes of one world, built once each; a composited scene without the real Kinect v1
+    data is a skip that says so."""
+
+    def __init__(self, world: World):
+        self.world = world
+        self.built = {}
+
+    def __getitem__(self, name: str):
+        if name in COMPOSITED_SCENES:
+            kinect_data()
+        if name not in self.built:
+            self.built[name] = build_scene(name, self.world)
+        return self.built[name]
+
+
 @pytest.fixture(scope="module")
 def scenes(world):
-    return {name: build_scene(name, world) for name in SCENES}
+    return Scenes(world)
 
 
 def test_unknown_scene_names_the_known_ones(world):
