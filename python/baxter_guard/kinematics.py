@@ -135,6 +135,7 @@ class SkeletonModel:
             np.zeros(3) if approach is None else np.asarray(approach.right, dtype=np.float64),
         )
         self._model = _core.SkeletonModel(kinematics.core, definition, float(spacing_m))
+        self._segment_start_frames = [point.frame for chain in spec.chains for point in chain.points[:-1]]
 
     @property
     def core(self) -> _core.SkeletonModel:
@@ -152,7 +153,7 @@ class SkeletonModel:
     def segment_start_frames(self) -> list[str]:
         """The link frame each segment starts in, segment order (chains in order, consecutive
         points of a chain): the segment's points move with that link."""
-        return [point.frame for chain in self.spec.chains for point in chain.points[:-1]]
+        return self._segment_start_frames
 
     def compute(self, q: np.ndarray, T_camera_base: np.ndarray | None = None) -> SkeletonFrame:
         """The skeleton for joint vector q (joint_names order), in the camera frame (eq. 3);
