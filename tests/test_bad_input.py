@@ -16,7 +16,7 @@ import pytest
 from baxter_guard.calibration import CSV_COLUMNS, CalibrationError, calibrate, load_calibration, read_pairs_csv
 from baxter_guard.config import ConfigError, GuardConfig, config_from_dict, dump_config, load_config
 from baxter_guard.guard import Guard
-from baxter_guard.recording import Recording, RecordingError
+from baxter_guard.io.recording import Recording, RecordingError
 from baxter_guard.skeleton import SkeletonError, load_skeleton_spec
 from scenes import T_CAMERA_BASE
 from test_cli import SCRIPT, run

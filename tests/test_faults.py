@@ -23,8 +23,8 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from baxter_guard.fakenect_dump import INDEX_FILE, frame_name, raw_from_depth
-from baxter_guard.recording import Recording
+from baxter_guard.io.fakenect_dump import INDEX_FILE, frame_name, raw_from_depth
+from baxter_guard.io.recording import Recording
 from conftest import URDF_DIR
 from scenes import T_CAMERA_BASE, joints, rendered
 from test_daemon import DEPTH_TOPIC, SMALL, DaemonProcess, fresh_edge, stale_edge, take_timed, write_inputs

@@ -18,8 +18,8 @@ import pytest
 from typer.testing import CliRunner
 
 from baxter_guard.cli import app
-from baxter_guard.outputs import MANIFEST_FILE, claim_directory, read_manifest
-from baxter_guard.recording import Recording
+from baxter_guard.io.outputs import MANIFEST_FILE, claim_directory, read_manifest
+from baxter_guard.io.recording import Recording
 from conftest import URDF_DIR
 from test_calibration import T_TRUE, apply, reach_points, write_csv
 from test_cli import SCRIPT, run

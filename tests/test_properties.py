@@ -37,7 +37,7 @@ from baxter_guard.config import (
     load_config,
 )
 from baxter_guard.guard import Guard, core_config, core_intrinsics
-from baxter_guard.recording import Recording, RecordingError, RecordingMeta, RecordingWriter
+from baxter_guard.io.recording import Recording, RecordingError, RecordingMeta, RecordingWriter
 from scenes import T_CAMERA_BASE, TEST_ROBOT_THRESHOLD_M, joints, rendered
 
 SMALL = CameraConfig(width=64, height=48, fx=52.5, fy=52.5, cx=31.5, cy=23.5)

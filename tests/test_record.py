@@ -10,7 +10,7 @@ import time
 import numpy as np
 import pytest
 
-from baxter_guard.recording import Recording
+from baxter_guard.io.recording import Recording
 from conftest import URDF_DIR
 from scenes import T_CAMERA_BASE, joints, rendered
 from test_daemon import ANALYTIC, DEPTH_TOPIC, write_inputs

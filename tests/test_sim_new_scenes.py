@@ -15,7 +15,7 @@ from scipy.spatial import cKDTree
 
 from baxter_guard.camera import invert_transform
 from baxter_guard.config import GuardConfig
-from baxter_guard.recording import Recording
+from baxter_guard.io.recording import Recording
 from baxter_guard.result import LABEL_OBJECT, LABEL_OBSTACLE, LABEL_ROBOT
 from baxter_guard.sim.kinect import KinectModel
 from baxter_guard.sim.paths import ApproachPath

@@ -13,7 +13,7 @@ from pathlib import Path
 
 import pytest
 
-from baxter_guard.recording import Recording
+from baxter_guard.io.recording import Recording
 
 pytestmark = pytest.mark.skipif(shutil.which("rosmaster") is None, reason="needs Debian's ROS 1 (rosmaster)")
 

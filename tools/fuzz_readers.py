@@ -25,10 +25,10 @@ import atheris
 import numpy as np
 
 import baxter_guard.config
-import baxter_guard.recording
-import baxter_guard.textfile
+import baxter_guard.io.recording
+import baxter_guard.io.textfile
 from baxter_guard.config import ConfigError, GuardConfig, dump_config, load_config
-from baxter_guard.recording import Recording, RecordingError, RecordingMeta, RecordingWriter
+from baxter_guard.io.recording import Recording, RecordingError, RecordingMeta, RecordingWriter
 
 TARGETS = ("config", "recording")
 T_CAMERA_BASE = np.array([[0.0, 1.0, 0.0, 0.0], [0.0, 0.0, -1.0, 0.6], [-1.0, 0.0, 0.0, 2.0], [0.0, 0.0, 0.0, 1.0]])
@@ -122,7 +122,7 @@ def main(argv: list[str]) -> None:
         for i, seed in enumerate(seeds(target)):
             (corpus / f"seed{i}").write_bytes(seed)
         flags.append(str(corpus))
-    instrument(baxter_guard.config, baxter_guard.recording, baxter_guard.textfile, tomllib._parser)
+    instrument(baxter_guard.config, baxter_guard.io.recording, baxter_guard.io.textfile, tomllib._parser)
     try:
         atheris.Setup([argv[0], *flags], fuzz_config if target == "config" else fuzz_recording)
         atheris.Fuzz()

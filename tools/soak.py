@@ -182,7 +182,7 @@ def main(argv: list[str] | None = None) -> int:
         import rospy
         from sensor_msgs.msg import Image, JointState, PointCloud2
 
-        from baxter_guard.recording import Recording
+        from baxter_guard.io.recording import Recording
 
         deadline = time.monotonic() + 30
         while not rosgraph.is_master_online():

@@ -24,7 +24,7 @@ from typing import Any, Literal, get_args
 
 import numpy as np
 
-from .textfile import read_text
+from .io.textfile import read_text
 
 Method = Literal["rigid", "exact4"]
 METHODS: tuple[str, ...] = get_args(Method)

@@ -32,7 +32,7 @@ from ._core import (
     MAX_ROBOT_DISTANCE_M,  # d_TH, the previous method's radius, the object's contact distance, initial radii
     MAX_SUPERPIXELS,
 )
-from .textfile import read_text
+from .io.textfile import read_text
 
 # Bounds of values only the Python layer uses.
 MAX_GAIN_PER_S = 100.0  # control-law gains, 1/s

@@ -11,8 +11,8 @@ from __future__ import annotations
 from collections.abc import Callable
 from pathlib import Path
 
-from .atomic import write_json_atomic, write_text_atomic
 from .config import GuardConfig, config_from_dict, dump_config
+from .io.atomic import write_json_atomic, write_text_atomic
 from .parallel import run_parallel
 
 

@@ -10,12 +10,12 @@ from pathlib import Path
 
 import numpy as np
 
-from baxter_guard.atomic import write_json_atomic, write_text_atomic
 from baxter_guard.config import GuardConfig, dump_config
 from baxter_guard.guard import Guard
+from baxter_guard.io.atomic import write_json_atomic, write_text_atomic
+from baxter_guard.io.recording import Recording
 from baxter_guard.metrics import SceneScore, combine
 from baxter_guard.parallel import run_parallel
-from baxter_guard.recording import Recording
 from baxter_guard.replay import MAIN_METHODS, METHODS, iter_results, method_config
 from baxter_guard.result import ARMS
 from baxter_guard.robot import Robot

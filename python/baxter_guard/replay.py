@@ -11,16 +11,17 @@ from pathlib import Path
 
 import numpy as np
 
-from .atomic import write_text_atomic
 from .camera import invert_transform
 from .config import GuardConfig, config_from_dict, dump_config
 from .guard import Guard
-from .outputs import OutputDirectory
-from .recording import META_FILE, FrameRecord, Recording, RecordingError, frame_file, write_png
-from .result import ARMS, FrameResult
+from .io.atomic import write_text_atomic
+from .io.outputs import OutputDirectory
+from .io.recording import META_FILE, FrameRecord, Recording, RecordingError, frame_file, write_png
+from .io.results import CONFIG_FILE, RESULTS_FILE, result_line
+from .result import FrameResult
 from .robot import load_robot
 
-RESULTS_FILE, CONFIG_FILE, LABELS_DIR = "results.jsonl", "config.toml", "labels"
+LABELS_DIR = "labels"
 
 # Every method by name: what it is, and the configuration changes that select it. The guard method
 # is the default; "guard-…" rows switch one of its rules off (the evaluation's ablations).
@@ -123,27 +124,6 @@ def iter_results(recording: Recording, guard: Guard) -> Iterator[tuple[FrameReco
     for record in recording:
         joints = recording.meta.joints_for(guard.joint_names, record.joints)
         yield record, guard.step(record.depth, joints, record.t)
-
-
-def _point_base(T_base_camera: np.ndarray, p_camera: np.ndarray | None) -> list[float] | None:
-    return None if p_camera is None else (T_base_camera[:3, :3] @ p_camera + T_base_camera[:3, 3]).tolist()
-
-
-def result_line(record: FrameRecord, result: FrameResult, T_base_camera: np.ndarray) -> dict:
-    """The results.jsonl object of one frame: filtered (eq. 13) and raw distances and the filtered
-    collision pair per arm, points in the base frame; nulls for an arm with no obstacle."""
-    arms = {}
-    for name in ARMS:
-        arm = result.arms[name]
-        arms[name] = {
-            "distance": arm.distance,
-            "distance_raw": arm.distance_raw,
-            "closing_speed_mps": arm.closing_speed_mps,
-            "p_robot": _point_base(T_base_camera, arm.p_robot_camera),
-            "p_obstacle": _point_base(T_base_camera, arm.p_obstacle_camera),
-        }
-    timings_ms = {stage: float(ms) for stage, ms in result.timings_ms.items()}
-    return {"index": record.index, "t": record.t, "timings_ms": timings_ms, "arms": arms}
 
 
 def replay(

@@ -32,7 +32,7 @@ class ArmResult:
 @dataclass
 class FrameResult:
     """One frame's output, every point in the camera frame (`camera.invert_transform(T_camera_base)`
-    maps them to the base frame, as `replay.result_line` does for results.jsonl)."""
+    maps them to the base frame, as `io.results.result_line` does for results.jsonl)."""
 
     index: int
     t: float

@@ -11,7 +11,7 @@ import yaml
 from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_validator, model_validator
 
 from .config import describe_validation_error
-from .textfile import read_text
+from .io.textfile import read_text
 
 
 class SkeletonError(ValueError):

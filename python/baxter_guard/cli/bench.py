@@ -12,7 +12,7 @@ from rich.table import Table
 from baxter_guard.cli.app import app, console, fail
 from baxter_guard.cli.overwrite import OverwriteOption
 from baxter_guard.config import ConfigError, load_config
-from baxter_guard.outputs import OutputRefused, check_output, write_output_file
+from baxter_guard.io.outputs import OutputRefused, check_output, write_output_file
 
 
 def is_bench_file(path: Path) -> bool:

@@ -15,7 +15,7 @@ from rich.table import Table
 from baxter_guard.calibration import CalibrationError, calibrate, load_calibration, read_pairs_csv
 from baxter_guard.cli.app import app, console, fail
 from baxter_guard.cli.overwrite import OverwriteOption
-from baxter_guard.outputs import OutputRefused, write_output_file
+from baxter_guard.io.outputs import OutputRefused, write_output_file
 
 RMS_WARNING_M = 0.010
 MAX_TABLE_ROWS = 20  # more pairs: the table shows those with the largest residuals, and counts the rest

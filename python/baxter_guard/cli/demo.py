@@ -12,7 +12,7 @@ from baxter_guard.cli.app import app, console, fail
 from baxter_guard.cli.overwrite import OverwriteOption
 from baxter_guard.cli.simulate import frame_progress
 from baxter_guard.config import ConfigError, load_config
-from baxter_guard.outputs import OutputDirectory, OutputRefused, check_output
+from baxter_guard.io.outputs import OutputDirectory, OutputRefused, check_output
 from baxter_guard.robot import RobotFilesError
 
 

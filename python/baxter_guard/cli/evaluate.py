@@ -12,7 +12,7 @@ from baxter_guard.cli.app import app, console, fail
 from baxter_guard.cli.overwrite import OverwriteOption
 from baxter_guard.cli.simulate import frame_progress
 from baxter_guard.config import ConfigError, load_config
-from baxter_guard.outputs import OutputDirectory, OutputRefused, check_output
+from baxter_guard.io.outputs import OutputDirectory, OutputRefused, check_output
 
 
 def _percent(value: float | None) -> str:
@@ -99,7 +99,7 @@ def evaluate_command(
     import os
 
     from baxter_guard.evaluate import evaluate_recordings
-    from baxter_guard.recording import RecordingError
+    from baxter_guard.io.recording import RecordingError
     from baxter_guard.replay import MAIN_METHODS, METHODS
     from baxter_guard.sim.composited import COMPOSITED_SCENES
     from baxter_guard.sim.real_depth import KINECT_DATA_ENV
@@ -144,7 +144,7 @@ def evaluate_command(
             else:
                 found = {s: recordings / s for s in chosen}
             with frame_progress() as bar:
-                from baxter_guard.recording import Recording
+                from baxter_guard.io.recording import Recording
 
                 tasks = {
                     s: bar.add_task(

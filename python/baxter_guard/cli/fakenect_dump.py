@@ -40,8 +40,8 @@ def fakenect_dump_command(
 
         fakenect dumps/hand-approach baxter-guard record --source freenect --freenect-depth raw -o recordings/again
     """
-    from baxter_guard.fakenect_dump import write_dump
-    from baxter_guard.recording import Recording
+    from baxter_guard.io.fakenect_dump import write_dump
+    from baxter_guard.io.recording import Recording
 
     columns = (TextColumn("writing dump"), BarColumn(), MofNCompleteColumn())
     try:

@@ -21,7 +21,7 @@ from baxter_guard.cli.live import (
     load_live_setup,
 )
 from baxter_guard.cli.overwrite import OverwriteOption
-from baxter_guard.outputs import OutputRefused, check_output
+from baxter_guard.io.outputs import OutputRefused, check_output
 
 log = logging.getLogger("baxter_guard.record")
 
@@ -82,7 +82,7 @@ def record_command(
         baxter-guard record --source freenect -o recordings/kinect1   # a Kinect v1
     """
     from baxter_guard import _core
-    from baxter_guard.recording import RecordingMeta, RecordingWriter
+    from baxter_guard.io.recording import RecordingMeta, RecordingWriter
 
     try:
         check_output(output, "record", overwrite=overwrite, inputs=(config, calibration))

@@ -13,7 +13,7 @@ from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, T
 from baxter_guard.cli.app import app, console, fail
 from baxter_guard.cli.overwrite import OverwriteOption
 from baxter_guard.config import ConfigError, load_config
-from baxter_guard.outputs import OutputRefused, check_output
+from baxter_guard.io.outputs import OutputRefused, check_output
 from baxter_guard.replay import METHODS
 from baxter_guard.robot import RobotFilesError
 

@@ -19,7 +19,7 @@ from baxter_guard.cli.live import (
     load_live_setup,
 )
 from baxter_guard.cli.overwrite import OverwriteOption
-from baxter_guard.outputs import OutputRefused, check_output, claim_directory
+from baxter_guard.io.outputs import OutputRefused, check_output, claim_directory
 
 
 @app.command("run")
@@ -77,7 +77,7 @@ def run_command(
     from baxter_guard.control.arms import arm_controllers
     from baxter_guard.daemon.loop import Daemon
     from baxter_guard.guard import Guard
-    from baxter_guard.replay import CONFIG_FILE, RESULTS_FILE
+    from baxter_guard.io.results import CONFIG_FILE, RESULTS_FILE
 
     inputs = (config, calibration)
     if output is not None:

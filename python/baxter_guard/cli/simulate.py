@@ -14,7 +14,7 @@ from rich.table import Table
 from baxter_guard.cli.app import app, console, fail
 from baxter_guard.cli.overwrite import OverwriteOption
 from baxter_guard.config import ConfigError, load_config
-from baxter_guard.outputs import OutputRefused, check_output
+from baxter_guard.io.outputs import OutputRefused, check_output
 
 
 def scene_table() -> Table:
@@ -71,7 +71,7 @@ def simulate_command(
     if list_scenes:
         console.print(scene_table())
         return
-    from baxter_guard.recording import RecordingError
+    from baxter_guard.io.recording import RecordingError
     from baxter_guard.robot import load_robot
     from baxter_guard.sim.kinect import KinectModel
     from baxter_guard.sim.scenes import SCENES

@@ -51,7 +51,7 @@ def systemd_unit_command(
             --source freenect -o baxter-guard.service
     """
     from baxter_guard.daemon.unit import systemd_unit
-    from baxter_guard.outputs import OutputRefused, write_output_file
+    from baxter_guard.io.outputs import OutputRefused, write_output_file
 
     for what, path in (("configuration", config), ("calibration", calibration)):
         if not path.is_file():

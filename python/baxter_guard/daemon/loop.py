@@ -14,14 +14,14 @@ from pathlib import Path
 
 import numpy as np
 
-from ..atomic import write_text_atomic
 from ..camera import invert_transform
 from ..config import GuardConfig, dump_config
 from ..control import ArmController
 from ..control.arms import arm_obstacle
 from ..guard import Guard
-from ..recording import FrameRecord
-from ..replay import CONFIG_FILE, RESULTS_FILE, result_line
+from ..io.atomic import write_text_atomic
+from ..io.recording import FrameRecord
+from ..io.results import CONFIG_FILE, RESULTS_FILE, result_line
 from ..result import FrameResult
 from ..ros import RosBridge
 from .metrics import Metrics, format_metrics

@@ -8,9 +8,9 @@ from pathlib import Path
 
 import numpy as np
 
-from baxter_guard.atomic import write_json_atomic
 from baxter_guard.config import CameraConfig
-from baxter_guard.recording import RecordingMeta, RecordingWriter
+from baxter_guard.io.atomic import write_json_atomic
+from baxter_guard.io.recording import RecordingMeta, RecordingWriter
 from baxter_guard.sim.kinect import KinectModel
 from baxter_guard.sim.scene import Scene
 from baxter_guard.sim.scenes import FRAME_RATE_HZ, build_scene

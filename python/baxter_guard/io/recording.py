@@ -28,10 +28,10 @@ import numpy as np
 from PIL import Image
 from pydantic import ValidationError
 
+from ..config import CameraConfig, describe_validation_error
+from ..result import ARMS, LABEL_OTHER
 from .atomic import write_json_atomic, write_text_atomic
-from .config import CameraConfig, describe_validation_error
 from .outputs import OutputDirectory
-from .result import ARMS, LABEL_OTHER
 
 FORMAT = "baxter-guard-recording/1"
 META_FILE, FRAMES_FILE, TRUTH_FILE = "meta.json", "frames.jsonl", "truth.jsonl"

@@ -18,7 +18,7 @@ from dataclasses import asdict, dataclass
 
 import numpy as np
 
-from . import _core
+from .. import _core
 from .atomic import write_json_atomic
 from .outputs import OutputDirectory
 from .recording import Recording, RecordingError

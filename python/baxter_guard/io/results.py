@@ -1,0 +1,32 @@
+"""The results of a replay or a `run` (docs/formats.md): OUT/results.jsonl, one object per frame,
+beside OUT/config.toml, the effective configuration."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from ..result import ARMS, FrameResult
+from .recording import FrameRecord
+
+RESULTS_FILE, CONFIG_FILE = "results.jsonl", "config.toml"
+
+
+def _point_base(T_base_camera: np.ndarray, p_camera: np.ndarray | None) -> list[float] | None:
+    return None if p_camera is None else (T_base_camera[:3, :3] @ p_camera + T_base_camera[:3, 3]).tolist()
+
+
+def result_line(record: FrameRecord, result: FrameResult, T_base_camera: np.ndarray) -> dict:
+    """The results.jsonl object of one frame: filtered (eq. 13) and raw distances and the filtered
+    collision pair per arm, points in the base frame; nulls for an arm with no obstacle."""
+    arms = {}
+    for name in ARMS:
+        arm = result.arms[name]
+        arms[name] = {
+            "distance": arm.distance,
+            "distance_raw": arm.distance_raw,
+            "closing_speed_mps": arm.closing_speed_mps,
+            "p_robot": _point_base(T_base_camera, arm.p_robot_camera),
+            "p_obstacle": _point_base(T_base_camera, arm.p_obstacle_camera),
+        }
+    timings_ms = {stage: float(ms) for stage, ms in result.timings_ms.items()}
+    return {"index": record.index, "t": record.t, "timings_ms": timings_ms, "arms": arms}
