@@ -5,8 +5,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from baxter_guard.analytic import AnalyticScene, Box, Plane, Sphere, render, robot_capsules
 from baxter_guard.camera import look_at
+from baxter_guard.testing.analytic import AnalyticScene, Box, Plane, Sphere, render, robot_capsules
 
 T_CAMERA_BASE = look_at(eye_base=[2.0, 0, 0.6], target_base=[0.2, 0, 0.6])
 CAPSULE_RADIUS = 0.04

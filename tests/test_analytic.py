@@ -1,13 +1,13 @@
-"""The analytic renderer (baxter_guard.analytic) against closed-form truth (eq. 1 pinhole)."""
+"""The analytic renderer (baxter_guard.testing.analytic) against closed-form truth (eq. 1 pinhole)."""
 
 from __future__ import annotations
 
 import numpy as np
 import pytest
 
-from baxter_guard import analytic as an
 from baxter_guard.camera import look_at
 from baxter_guard.config import CameraConfig
+from baxter_guard.testing import analytic as an
 
 KINECT = CameraConfig()  # 640x480, f = 525, c = (319.5, 239.5)
 # A camera whose principal point is a pixel centre, so pixel (320, 240) looks straight down z.

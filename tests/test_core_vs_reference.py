@@ -14,12 +14,12 @@ from dataclasses import dataclass
 import numpy as np
 import pytest
 
-from baxter_guard.analytic import KIND_OBSTACLE, AnalyticScene, Plane, Sphere, render, robot_capsules
 from baxter_guard.camera import default_T_camera_base, project
 from baxter_guard.config import CameraConfig, SensorNoiseConfig, config_from_dict
 from baxter_guard.guard import Guard
-from baxter_guard.reference import ReferencePipeline, ReferenceSkeleton, distance_to_segments
 from baxter_guard.result import ARMS
+from baxter_guard.testing.analytic import KIND_OBSTACLE, AnalyticScene, Plane, Sphere, render, robot_capsules
+from baxter_guard.testing.reference import ReferencePipeline, ReferenceSkeleton, distance_to_segments
 from scenes import T_CAMERA_BASE, TEST_ROBOT_THRESHOLD_M, joints
 
 TOL = 1e-6

@@ -17,7 +17,12 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from baxter_guard.analytic import (
+from baxter_guard.config import GuardConfig
+from baxter_guard.guard import Guard
+from baxter_guard.metrics import detection_correct
+from baxter_guard.replay import method_config
+from baxter_guard.result import LABEL_OBSTACLE, LABEL_ROBOT
+from baxter_guard.testing.analytic import (
     KIND_OBSTACLE,
     AnalyticScene,
     Box,
@@ -28,11 +33,6 @@ from baxter_guard.analytic import (
     true_arm_distance,
     visible_points,
 )
-from baxter_guard.config import GuardConfig
-from baxter_guard.guard import Guard
-from baxter_guard.metrics import detection_correct
-from baxter_guard.replay import method_config
-from baxter_guard.result import LABEL_OBSTACLE, LABEL_ROBOT
 from scenes import CAPSULE_RADIUS, T_CAMERA_BASE, joints, to_camera
 
 # Baxter's d_TH (0.10 m: its thickest links) on the test robot's 4 cm capsules: as on Baxter's thin

@@ -7,10 +7,10 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from baxter_guard.analytic import KIND_OBJECT, KIND_OBSTACLE, KIND_ROBOT, true_arm_distance, visible_points
 from baxter_guard.config import GuardConfig, config_from_dict
 from baxter_guard.guard import Guard
 from baxter_guard.result import LABEL_OBJECT, LABEL_OBSTACLE, LABEL_ROBOT
+from baxter_guard.testing.analytic import KIND_OBJECT, KIND_OBSTACLE, KIND_ROBOT, true_arm_distance, visible_points
 from scenes import CAPSULE_RADIUS, T_CAMERA_BASE, TEST_ROBOT_THRESHOLD_M, joints, rendered
 
 

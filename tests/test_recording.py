@@ -11,12 +11,12 @@ import numpy as np
 import pytest
 from PIL import Image
 
-from baxter_guard.analytic import ARM_LEFT, ARM_RIGHT, true_arm_distance
 from baxter_guard.camera import invert_transform
 from baxter_guard.config import CameraConfig, GuardConfig
 from baxter_guard.io.outputs import MANIFEST_FILE
 from baxter_guard.io.recording import FORMAT, Recording, RecordingError, RecordingMeta, RecordingWriter
 from baxter_guard.result import ARMS
+from baxter_guard.testing.analytic import ARM_LEFT, ARM_RIGHT, true_arm_distance
 from scenes import T_CAMERA_BASE, joints, rendered
 
 GAPS = (0.15, 0.12, 0.09, 0.06)

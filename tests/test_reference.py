@@ -8,7 +8,8 @@ import pytest
 
 from baxter_guard.camera import look_at
 from baxter_guard.config import CameraConfig, GuardConfig
-from baxter_guard.reference import (
+from baxter_guard.result import LABEL_NONE, LABEL_OBJECT, LABEL_OBSTACLE, LABEL_OTHER, LABEL_ROBOT
+from baxter_guard.testing.reference import (
     ReferencePipeline,
     cloud_from_depth,
     collision_pair,
@@ -24,7 +25,6 @@ from baxter_guard.reference import (
     sphere_distances,
     update_spheres,
 )
-from baxter_guard.result import LABEL_NONE, LABEL_OBJECT, LABEL_OBSTACLE, LABEL_OTHER, LABEL_ROBOT
 
 
 def on_x(*xs: float) -> np.ndarray:

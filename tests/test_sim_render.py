@@ -1,5 +1,5 @@
 """The simulator's mesh ray caster (baxter_guard.sim.raycast) and the posed Baxter meshes
-(baxter_guard.sim.meshes), against closed-form depth (baxter_guard.analytic) and brute force."""
+(baxter_guard.sim.meshes), against closed-form depth (baxter_guard.testing.analytic) and brute force."""
 
 from __future__ import annotations
 
@@ -10,7 +10,6 @@ import numpy as np
 import pytest
 import trimesh
 
-from baxter_guard import analytic as an
 from baxter_guard.camera import default_T_camera_base, invert_transform, look_at, project
 from baxter_guard.config import CameraConfig
 from baxter_guard.poses import baxter_ready
@@ -18,6 +17,7 @@ from baxter_guard.result import LABEL_OBJECT, LABEL_OBSTACLE, LABEL_OTHER, LABEL
 from baxter_guard.robot import PinocchioRobot
 from baxter_guard.sim import ARM_LEFT, ARM_NONE, ARM_RIGHT, BaxterMeshes, Body, KinectModel, PreparedScene, cast
 from baxter_guard.sim.raycast import SURFACES
+from baxter_guard.testing import analytic as an
 
 KINECT = CameraConfig()
 # An arbitrary robot base pose: test scenes are built in the camera frame and moved to the base.

@@ -24,9 +24,9 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from .config import CameraConfig
-from .kinematics import SkeletonFrame
-from .result import LABEL_NONE, LABEL_OBJECT, LABEL_OBSTACLE, LABEL_OTHER, LABEL_ROBOT
+from ..config import CameraConfig
+from ..kinematics import SkeletonFrame
+from ..result import LABEL_NONE, LABEL_OBJECT, LABEL_OBSTACLE, LABEL_OTHER, LABEL_ROBOT
 
 # Per-pixel kind codes: the LABEL_* codes of docs/formats.md, with the background plane as "other" (4).
 KIND_NONE, KIND_ROBOT, KIND_OBSTACLE, KIND_OBJECT, KIND_BACKGROUND = (

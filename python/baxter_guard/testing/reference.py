@@ -29,9 +29,9 @@ from pathlib import Path
 
 import numpy as np
 
-from .config import CameraConfig, GuardConfig
-from .kinematics import Arm, SkeletonFrame
-from .result import (
+from ..config import CameraConfig, GuardConfig
+from ..kinematics import Arm, SkeletonFrame
+from ..result import (
     ARMS,
     LABEL_NONE,
     LABEL_OBJECT,
@@ -42,8 +42,8 @@ from .result import (
     ArmResult,
     FrameResult,
 )
-from .robot import Robot
-from .skeleton import PointSpec, SkeletonSpec
+from ..robot import Robot
+from ..skeleton import PointSpec, SkeletonSpec
 
 ARM_CODES = {"left": int(Arm.LEFT), "right": int(Arm.RIGHT)}  # SkeletonFrame.segment_arm values
 CHAIN_ARM_CODES = {"body": int(Arm.BODY), **ARM_CODES}
