@@ -16,6 +16,7 @@ import pytest
 
 from baxter_guard.camera import default_T_camera_base, project
 from baxter_guard.config import CameraConfig, SensorNoiseConfig, config_from_dict
+from baxter_guard.evaluation.methods import METHODS as ALL_METHODS
 from baxter_guard.guard import Guard
 from baxter_guard.result import ARMS
 from baxter_guard.testing.analytic import KIND_OBSTACLE, AnalyticScene, Plane, Sphere, render, robot_capsules
@@ -52,11 +53,8 @@ SETUPS = {
         "baxter", 0.06, default_T_camera_base(), {}, wall=False
     ),  # (the reference's time is in its ROI)
 }
-METHODS = {
-    "proposed": {"method": {"name": "proposed"}},
-    "paper-max-radius": {"method": {"name": "proposed"}, "sphere_model": {"radius_quantile": 1.0}},
-    "previous": {"method": {"name": "previous"}},
-}
+# The methods the reference implements, with their configuration changes from the method list.
+METHODS = {name: ALL_METHODS[name][1] for name in ("paper-quantile", "paper", "previous")}
 
 
 def random_joints(robot, n: int, seed: int) -> np.ndarray:
@@ -210,7 +208,8 @@ def assert_same_frame(a, b, where: str) -> None:
 
 
 @pytest.mark.parametrize(
-    "name, method", [("test_dual_arm", m) for m in sorted(METHODS)] + [("baxter", "proposed"), ("baxter", "previous")]
+    "name, method",
+    [("test_dual_arm", m) for m in sorted(METHODS)] + [("baxter", "paper-quantile"), ("baxter", "previous")],
 )  # (the max radius differs in one rank)
 def test_core_equals_reference_over_random_joints(robot_frames, name, method):
     robot, setup, frames = robot_frames(name)

@@ -20,9 +20,9 @@ import pytest
 from baxter_guard.calibration import Calibration
 from baxter_guard.camera import default_T_camera_base, invert_transform
 from baxter_guard.config import CameraConfig, config_from_dict
+from baxter_guard.evaluation.replay import iter_results, recording_guard
 from baxter_guard.io.recording import Recording, RecordingMeta, RecordingWriter
 from baxter_guard.io.results import result_line
-from baxter_guard.replay import iter_results, recording_guard
 from conftest import URDF_DIR
 from scenes import T_CAMERA_BASE, joints, rendered
 from test_ros_bridge import Peer, free_port, image_fields, ros_env, send_joints  # noqa: F401  (ros_env is a fixture)

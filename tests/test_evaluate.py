@@ -13,8 +13,9 @@ import pytest
 from PIL import Image
 
 from baxter_guard.config import GuardConfig, config_from_dict
-from baxter_guard.metrics import SceneScore
-from baxter_guard.replay import METHODS, method_config, replay
+from baxter_guard.evaluation.methods import METHODS, method_config
+from baxter_guard.evaluation.quality import SceneScore
+from baxter_guard.evaluation.replay import replay
 from baxter_guard.result import ARMS
 from baxter_guard.sim.scenes import SCENES
 from test_cli import run

@@ -18,9 +18,9 @@ import numpy as np
 import pytest
 
 from baxter_guard.config import GuardConfig
+from baxter_guard.evaluation.methods import method_config
+from baxter_guard.evaluation.quality import detection_correct
 from baxter_guard.guard import Guard
-from baxter_guard.metrics import detection_correct
-from baxter_guard.replay import method_config
 from baxter_guard.result import LABEL_OBSTACLE, LABEL_ROBOT
 from baxter_guard.testing.analytic import (
     KIND_OBSTACLE,

@@ -18,9 +18,9 @@ import pytest
 
 from baxter_guard import _core
 from baxter_guard.config import CameraConfig, config_from_dict
+from baxter_guard.evaluation.replay import iter_results, recording_guard
 from baxter_guard.io.fakenect_dump import INDEX_FILE, write_dump
 from baxter_guard.io.recording import Recording, RecordingError, RecordingMeta, RecordingWriter
-from baxter_guard.replay import iter_results, recording_guard
 from conftest import URDF_DIR
 from scenes import T_CAMERA_BASE, joints, rendered
 from test_cli import run as run_cli

@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from baxter_guard.metrics import MaskCounts, SceneScore, combine, detection_correct
+from baxter_guard.evaluation.quality import MaskCounts, SceneScore, combine, detection_correct
 from baxter_guard.result import LABEL_NONE, LABEL_OBSTACLE, LABEL_OTHER, LABEL_ROBOT
 
 D_OBS = 0.3

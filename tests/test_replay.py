@@ -12,10 +12,11 @@ import numpy as np
 import pytest
 
 from baxter_guard.config import GuardConfig, RobotConfig, config_from_dict
+from baxter_guard.evaluation.methods import METHODS, method_config
+from baxter_guard.evaluation.replay import iter_results, recording_guard, replay
 from baxter_guard.guard import Guard
 from baxter_guard.io.outputs import MANIFEST_FILE
 from baxter_guard.io.recording import Recording, RecordingError, read_png
-from baxter_guard.replay import METHODS, iter_results, method_config, recording_guard, replay
 from baxter_guard.result import ARMS, LABEL_OBSTACLE
 from conftest import URDF_DIR
 from scenes import T_CAMERA_BASE

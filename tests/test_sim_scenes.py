@@ -12,8 +12,8 @@ import trimesh
 from scipy.spatial import cKDTree
 
 from baxter_guard.config import CameraConfig, GuardConfig
+from baxter_guard.evaluation.replay import replay
 from baxter_guard.io.recording import Recording
-from baxter_guard.replay import replay
 from baxter_guard.result import ARMS, LABEL_NONE, LABEL_OBJECT, LABEL_OBSTACLE, LABEL_OTHER, LABEL_ROBOT
 from baxter_guard.sim.composited import COMPOSITED_SCENES
 from baxter_guard.sim.kinect import KinectModel

@@ -12,8 +12,8 @@ from collections.abc import Callable
 from pathlib import Path
 
 from .config import GuardConfig, config_from_dict, dump_config
+from .evaluation.parallel import run_parallel
 from .io.atomic import write_json_atomic, write_text_atomic
-from .parallel import run_parallel
 
 
 def _run_scenario(name: str, config_data: dict, out_dir: Path, updates) -> dict:

@@ -39,7 +39,7 @@ def bench(
 
     Example: baxter-guard bench --frames 300 --json bench.json
     """
-    from baxter_guard.bench import run_bench
+    from baxter_guard.evaluation.bench import run_bench
     from baxter_guard.robot import load_robot
 
     output_rule = {"overwrite": overwrite, "inputs": (config,), "is_own": is_bench_file}

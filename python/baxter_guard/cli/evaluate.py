@@ -98,9 +98,9 @@ def evaluate_command(
     """
     import os
 
-    from baxter_guard.evaluate import evaluate_recordings
+    from baxter_guard.evaluation.evaluate import evaluate_recordings
+    from baxter_guard.evaluation.methods import MAIN_METHODS, METHODS
     from baxter_guard.io.recording import RecordingError
-    from baxter_guard.replay import MAIN_METHODS, METHODS
     from baxter_guard.sim.composited import COMPOSITED_SCENES
     from baxter_guard.sim.real_depth import KINECT_DATA_ENV
     from baxter_guard.sim.scenes import SCENES
@@ -163,7 +163,7 @@ def evaluate_command(
 
 
 def _simulate_all(scenes: list[str], folder: Path, config, frames: int | None, seed: int) -> dict[str, Path]:
-    from baxter_guard.evaluate import simulate_scenes
+    from baxter_guard.evaluation.evaluate import simulate_scenes
     from baxter_guard.sim.scenes import SCENES
 
     with frame_progress() as bar:

@@ -13,8 +13,8 @@ from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, T
 from baxter_guard.cli.app import app, console, fail
 from baxter_guard.cli.overwrite import OverwriteOption
 from baxter_guard.config import ConfigError, load_config
+from baxter_guard.evaluation.methods import METHODS
 from baxter_guard.io.outputs import OutputRefused, check_output
-from baxter_guard.replay import METHODS
 from baxter_guard.robot import RobotFilesError
 
 ReplayMethod = Enum("ReplayMethod", {name: name for name in METHODS}, type=str)
@@ -55,7 +55,7 @@ def replay_command(
 
         baxter-guard replay recordings/hand-approach -o results/hand-approach --method previous-large --labels
     """
-    from baxter_guard.replay import replay
+    from baxter_guard.evaluation.replay import replay
 
     try:
         check_output(output, "replay", overwrite=overwrite, inputs=(recording, config))

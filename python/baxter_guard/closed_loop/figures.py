@@ -11,7 +11,7 @@ from PIL import Image, ImageDraw
 
 from baxter_guard.camera import project
 from baxter_guard.config import CameraConfig, GuardConfig
-from baxter_guard.figures import overlay, pyplot, save_figure
+from baxter_guard.evaluation.figures import overlay, pyplot, save_figure
 from baxter_guard.result import ARMS
 
 from .loop import LoopRun

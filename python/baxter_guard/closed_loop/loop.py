@@ -13,9 +13,9 @@ import numpy as np
 from baxter_guard.camera import invert_transform
 from baxter_guard.config import CameraConfig, GuardConfig
 from baxter_guard.control.arms import arm_controllers, arm_obstacle
+from baxter_guard.evaluation.methods import method_config
+from baxter_guard.evaluation.quality import detection_correct
 from baxter_guard.guard import Guard
-from baxter_guard.metrics import detection_correct
-from baxter_guard.replay import method_config
 from baxter_guard.result import ARMS, FrameResult
 from baxter_guard.sim.kinect import KinectModel
 from baxter_guard.sim.meshes import Body

@@ -10,7 +10,8 @@ from baxter_guard.result import ARMS
 
 from .obstacles import HandApproach, HandPass, ObstacleMotion, ThrownBall
 
-DEFAULT_METHOD = "guard"  # replay.METHODS: the method the scenarios perceive with unless they compare methods
+# The method (evaluation.methods.METHODS) the scenarios perceive with unless they compare methods.
+DEFAULT_METHOD = "guard"
 
 # What a scenario can expect; its expectation holds when all of its conditions do.
 EXPECTATIONS = {
@@ -25,7 +26,7 @@ EXPECTATIONS = {
 class Scenario:
     name: str
     description: str
-    method: str  # replay.METHODS
+    method: str  # evaluation.methods.METHODS
     duration_s: float
     expect: tuple[str, ...]  # EXPECTATIONS
     obstacles: tuple[ObstacleMotion, ...]

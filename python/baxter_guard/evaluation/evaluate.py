@@ -11,12 +11,13 @@ from pathlib import Path
 import numpy as np
 
 from baxter_guard.config import GuardConfig, dump_config
+from baxter_guard.evaluation.methods import MAIN_METHODS, METHODS, method_config
+from baxter_guard.evaluation.parallel import run_parallel
+from baxter_guard.evaluation.quality import SceneScore, combine
+from baxter_guard.evaluation.replay import iter_results
 from baxter_guard.guard import Guard
 from baxter_guard.io.atomic import write_json_atomic, write_text_atomic
 from baxter_guard.io.recording import Recording
-from baxter_guard.metrics import SceneScore, combine
-from baxter_guard.parallel import run_parallel
-from baxter_guard.replay import MAIN_METHODS, METHODS, iter_results, method_config
 from baxter_guard.result import ARMS
 from baxter_guard.robot import Robot
 
@@ -134,7 +135,7 @@ def evaluate_recordings(
 ) -> dict:
     """Score `methods` on every recording (scenes in parallel worker processes); write
     OUT/results.json, OUT/config.toml and figures."""
-    from baxter_guard import figures
+    from baxter_guard.evaluation import figures
 
     out_dir = Path(out_dir)
     data = config.model_dump(mode="json")

@@ -12,12 +12,12 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .camera import default_T_camera_base
-from .config import GuardConfig
-from .guard import Guard
-from .poses import baxter_ready
-from .robot import Robot
-from .testing.analytic import AnalyticScene, Plane, Sphere, render, robot_capsules
+from ..camera import default_T_camera_base
+from ..config import GuardConfig
+from ..guard import Guard
+from ..poses import baxter_ready
+from ..robot import Robot
+from ..testing.analytic import AnalyticScene, Plane, Sphere, render, robot_capsules
 
 
 @dataclass
@@ -96,8 +96,8 @@ def run_bench(
     the paper's method in the numpy reference and with the PCL-primitive stages.
 
     The baselines run `frames_baseline` frames each; each method starts from a fresh state."""
-    from .replay import method_config
-    from .testing.reference import ReferencePipeline
+    from ..testing.reference import ReferencePipeline
+    from .methods import method_config
 
     frames = bench_frames(robot, config)
     paper_config = method_config(config, "paper-quantile")
