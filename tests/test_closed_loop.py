@@ -8,9 +8,9 @@ import numpy as np
 import pytest
 
 from baxter_guard.closed_loop import ClosedLoop
-from baxter_guard.closed_loop.loop import RESTORED_RAD, obstacle_distances, summarise
 from baxter_guard.closed_loop.obstacles import HandApproach, ThrownBall, forearm_middle_base
 from baxter_guard.closed_loop.scenarios import DEFAULT_METHOD, SCENARIOS, Scenario
+from baxter_guard.closed_loop.simulation import RESTORED_RAD, obstacle_distances, summarise
 from baxter_guard.config import GuardConfig
 from baxter_guard.result import ARMS
 from baxter_guard.sim.paths import GRAVITY_BASE

@@ -22,7 +22,7 @@ from baxter_guard.control import (
     restoring_velocity,
     task_velocity,
 )
-from baxter_guard.poses import baxter_ready
+from baxter_guard.sim.poses import baxter_ready
 
 LEFT_ARM = [f"left_{joint}" for joint in ("s0", "s1", "e0", "e1", "w0", "w1", "w2")]
 DT = 0.01  # 100 Hz

@@ -10,10 +10,10 @@ import trimesh
 
 from baxter_guard.camera import default_T_camera_base, invert_transform, look_at
 from baxter_guard.config import CameraConfig
-from baxter_guard.poses import baxter_ready
 from baxter_guard.result import LABEL_OBJECT, LABEL_OTHER
 from baxter_guard.sim import BaxterMeshes, Body, KinectModel, PreparedScene
 from baxter_guard.sim.kinect import axial_sigma_m, lateral_sigma_px, quantise_depth
+from baxter_guard.sim.poses import baxter_ready
 
 KINECT = CameraConfig()
 QUARTER = CameraConfig(width=160, height=120, fx=131.25, fy=131.25, cx=79.5, cy=59.5)

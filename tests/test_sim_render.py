@@ -12,10 +12,10 @@ import trimesh
 
 from baxter_guard.camera import default_T_camera_base, invert_transform, look_at, project
 from baxter_guard.config import CameraConfig
-from baxter_guard.poses import baxter_ready
 from baxter_guard.result import LABEL_OBJECT, LABEL_OBSTACLE, LABEL_OTHER, LABEL_ROBOT
 from baxter_guard.robot import PinocchioRobot
 from baxter_guard.sim import ARM_LEFT, ARM_NONE, ARM_RIGHT, BaxterMeshes, Body, KinectModel, PreparedScene, cast
+from baxter_guard.sim.poses import baxter_ready
 from baxter_guard.sim.raycast import SURFACES
 from baxter_guard.testing import analytic as an
 

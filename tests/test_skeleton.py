@@ -7,7 +7,7 @@ import pytest
 
 from baxter_guard.camera import default_T_camera_base
 from baxter_guard.kinematics import SkeletonModel
-from baxter_guard.poses import baxter_ready
+from baxter_guard.sim.poses import baxter_ready
 from baxter_guard.skeleton import SkeletonError, load_skeleton_spec
 from conftest import URDF_DIR
 

@@ -85,7 +85,7 @@ def demo(
     Example: baxter-guard demo -o demo-output
     """
     from baxter_guard.closed_loop import SCENARIOS
-    from baxter_guard.demo import run_demo
+    from baxter_guard.closed_loop.demo import run_demo
 
     try:
         check_output(output, "demo", overwrite=overwrite, inputs=(config,))

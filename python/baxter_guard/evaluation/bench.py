@@ -15,8 +15,8 @@ import numpy as np
 from ..camera import default_T_camera_base
 from ..config import GuardConfig
 from ..guard import Guard
-from ..poses import baxter_ready
 from ..robot import Robot
+from ..sim.poses import baxter_ready
 from ..testing.analytic import AnalyticScene, Plane, Sphere, render, robot_capsules
 
 

@@ -10,10 +10,10 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from baxter_guard.camera import default_T_camera_base, invert_transform
-from baxter_guard.poses import baxter_ready
 from baxter_guard.result import LABEL_ROBOT
 from baxter_guard.robot import Robot
 from baxter_guard.sim.meshes import BaxterMeshes, Body
+from baxter_guard.sim.poses import baxter_ready
 from baxter_guard.sim.props import PALM_RADIUS_M
 from baxter_guard.sim.truth import ArmSurfaces, _bvh, _transform
 

@@ -2,28 +2,27 @@
 on the embedded simulator (real Baxter meshes, Kinect v1 model), written to an output folder:
 summary.json, config.toml, and per scenario a plot and an animation.
 
-Scenarios are independent, so they run in parallel worker processes (`parallel.run_parallel`),
-the longest first so that the workers finish together; each worker reports its steps for the
-progress display."""
+Scenarios are independent, so they run in parallel worker processes
+(`evaluation.parallel.run_parallel`), the longest first so that the workers finish together; each
+worker reports its steps for the progress display."""
 
 from __future__ import annotations
 
 from collections.abc import Callable
 from pathlib import Path
 
-from .config import GuardConfig, config_from_dict, dump_config
-from .evaluation.parallel import run_parallel
-from .io.atomic import write_json_atomic, write_text_atomic
+from ..config import GuardConfig, config_from_dict, dump_config
+from ..evaluation.parallel import run_parallel
+from ..io.atomic import write_json_atomic, write_text_atomic
+from ..robot import load_robot
+from ..sim.world import World
+from . import SCENARIOS, ClosedLoop
+from .run_figures import animation, loop_figure
+from .simulation import summarise
 
 
 def _run_scenario(name: str, config_data: dict, out_dir: Path, updates) -> dict:
     """One scenario in a worker: the closed loop, its plot and animation; returns its summary."""
-    from .closed_loop import SCENARIOS, ClosedLoop
-    from .closed_loop.figures import animation, loop_figure
-    from .closed_loop.loop import summarise
-    from .robot import load_robot
-    from .sim.world import World
-
     config = config_from_dict(config_data)
     world = World.create(load_robot(config.robot, config.skeleton.spacing_m))
     loop = ClosedLoop(world, config, SCENARIOS[name], config.camera, with_wall=False)
@@ -44,8 +43,6 @@ def run_demo(
 ) -> dict:
     """Run `scenarios` (default: all) and write the outputs; returns summary.json's content.
     `on_start(name, steps)` and `on_step(name, step)` report progress (in this process)."""
-    from .closed_loop import SCENARIOS
-
     names = scenarios or list(SCENARIOS)
     unknown = [n for n in names if n not in SCENARIOS]
     if unknown:

@@ -14,7 +14,7 @@ from baxter_guard.config import CameraConfig, GuardConfig
 from baxter_guard.evaluation.figures import overlay, pyplot, save_figure
 from baxter_guard.result import ARMS
 
-from .loop import LoopRun
+from .simulation import LoopRun
 
 
 def _series(run: LoopRun, field: str, arm: str) -> np.ndarray:
