@@ -125,6 +125,6 @@ def record_command(
     finally:
         live.stop()
         bridge.close()
-        import rospy
+        from baxter_guard.ros import shutdown_node
 
-        rospy.signal_shutdown("baxter-guard record stopped")
+        shutdown_node("baxter-guard record stopped")

@@ -108,6 +108,6 @@ def run_command(
         raise fail(f"{e.filename or output}: {e.strerror or e}") from None
     finally:
         bridge.close()
-        import rospy
+        from baxter_guard.ros import shutdown_node
 
-        rospy.signal_shutdown("baxter-guard run stopped")
+        shutdown_node("baxter-guard run stopped")

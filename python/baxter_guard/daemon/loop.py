@@ -11,6 +11,7 @@ import threading
 import time
 from collections.abc import Mapping
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import numpy as np
 
@@ -23,10 +24,12 @@ from ..io.atomic import write_text_atomic
 from ..io.recording import FrameRecord
 from ..io.results import CONFIG_FILE, RESULTS_FILE, result_line
 from ..result import FrameResult
-from ..ros import RosBridge
 from .metrics import Metrics, format_metrics
 from .sources import Frame
 from .watchdog import Watchdog, WatchdogState
+
+if TYPE_CHECKING:  # annotations only: importing the daemon does not import rospy
+    from ..ros import RosBridge
 
 log = logging.getLogger(__name__)
 

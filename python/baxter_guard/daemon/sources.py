@@ -7,11 +7,14 @@ from __future__ import annotations
 import time
 from collections.abc import Callable
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
 import numpy as np
 
 from .. import _core
-from ..ros import RosBridge
+
+if TYPE_CHECKING:  # annotations only: importing the sources does not import rospy
+    from ..ros import RosBridge
 
 
 @dataclass(frozen=True)

@@ -78,6 +78,11 @@ def init_node(name: str = "baxter_guard") -> None:
     rospy.init_node(name, anonymous=False, disable_signals=True)
 
 
+def shutdown_node(reason: str) -> None:
+    """Unregister this process from the ROS master and end rospy's threads, saying why."""
+    rospy.signal_shutdown(reason)
+
+
 @dataclass(frozen=True)
 class DepthFrame:
     """A depth image from the topic with the joint state nearest its stamp."""
