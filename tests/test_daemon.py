@@ -213,6 +213,7 @@ def assert_stopped_in_time(peer: Peer, commands: list[str], since: float, what: 
         assert arrived - since <= STALE_BOUND_S, f"{arm}: zero velocity {(arrived - since) * 1000:.0f} ms after {what}"
 
 
+@pytest.mark.ros
 def test_watchdog_zero_velocity_and_stale_flag(ros_env, baxter, tmp_path):
     """The inputs stop at one instant (the peer's publication of the last joint state; the last image
     follows it): the zero JointCommand reaches the peer on each arm within 150 ms of it, and the
@@ -250,6 +251,7 @@ def test_watchdog_zero_velocity_and_stale_flag(ros_env, baxter, tmp_path):
     assert daemon.process.returncode == 0
 
 
+@pytest.mark.ros
 def test_watchdog_timer_trips_while_the_frame_source_hangs(ros_env, baxter, tmp_path):
     """A driver stuck inside its read blocks the daemon's step while joint states and frames keep
     coming; the watchdog's own timer must stop the arms once perception is 3 frames behind (frames
@@ -343,6 +345,7 @@ def send_frame(peer, t: float, depth: np.ndarray) -> dict[str, float]:
     return {arm: take(peer, f"/baxter_guard/{arm}/distance")[0]["data"] for arm in ("left", "right")}
 
 
+@pytest.mark.ros
 def test_recording_through_the_daemon_matches_guard_step(analytic_run, test_robot):
     recording, out, daemon, peer = analytic_run
     config = config_from_dict({"robot": {"name": "test_dual_arm", "urdf": str(URDF_DIR / "test_dual_arm.urdf")}})
@@ -376,6 +379,7 @@ def test_recording_through_the_daemon_matches_guard_step(analytic_run, test_robo
                     np.testing.assert_allclose(line["arms"][arm][key], want["arms"][arm][key], atol=1e-9)
 
 
+@pytest.mark.ros
 def test_malformed_messages_are_skipped_and_reported(analytic_run, test_robot):
     recording, _out, daemon, peer = analytic_run
     names, first = test_robot.joint_names, recording.frame(0)
@@ -414,6 +418,7 @@ def test_malformed_messages_are_skipped_and_reported(analytic_run, test_robot):
     assert set(got) == {"left", "right"} and daemon.process.poll() is None
 
 
+@pytest.mark.ros
 def test_sigint_stops_cleanly(analytic_run):
     _recording, out, daemon, _peer = analytic_run
     assert daemon.stop() == 0
@@ -435,6 +440,7 @@ def test_missing_calibration_names_the_file(tmp_path):
     assert f"calibration file {missing} not found" in " ".join(done.stderr.split())
 
 
+@pytest.mark.ros
 def test_no_device_gives_the_device_error(ros_env, tmp_path):
     args = write_inputs(tmp_path, {"name": "baxter"}, CameraConfig(), default_T_camera_base())
     oni = tmp_path / "absent.oni"
@@ -443,6 +449,7 @@ def test_no_device_gives_the_device_error(ros_env, tmp_path):
     assert f"OpenNI2 device '{oni}': no such .oni file" in " ".join(done.stderr.split())
 
 
+@pytest.mark.ros
 def test_no_ros_master_is_a_clear_error(ros_env, tmp_path):
     args = write_inputs(tmp_path, {"name": "baxter"}, CameraConfig(), default_T_camera_base())
     uri = f"http://127.0.0.1:{free_port()}"
@@ -451,6 +458,7 @@ def test_no_ros_master_is_a_clear_error(ros_env, tmp_path):
     assert f"no ROS master at {uri}" in " ".join(done.stderr.split())
 
 
+@pytest.mark.ros
 def test_sigterm_stops_cleanly(ros_env, test_robot, tmp_path):
     """SIGTERM (how systemd stops a service) ends the daemon like SIGINT: exit 0, 'stopped' logged."""
     robot = {"name": "test_dual_arm", "urdf": URDF_DIR / "test_dual_arm.urdf"}

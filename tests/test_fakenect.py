@@ -28,6 +28,7 @@ from test_daemon import DaemonProcess, take, write_inputs
 from test_ros_bridge import Peer, ros_env, send_joints  # noqa: F401  (ros_env is a fixture)
 
 pytestmark = [
+    pytest.mark.fakenect,
     pytest.mark.filterwarnings("ignore:notifyAll:DeprecationWarning"),
     pytest.mark.skipif(shutil.which("fakenect") is None, reason="needs Debian's libfreenect-bin"),
 ]
@@ -130,6 +131,7 @@ def lost(record: dict) -> bool:
     return record.get("source", {}).get("state") == "lost"
 
 
+@pytest.mark.ros
 def test_record_through_libfreenect_under_fakenect(ros_env, recording, test_robot, tmp_path):
     done = run_cli("fakenect-dump", str(recording.directory), "-o", str(tmp_path / "dump"))
     assert done.returncode == 0, done.stderr
@@ -180,6 +182,7 @@ def test_record_through_libfreenect_under_fakenect(ros_env, recording, test_robo
     assert any(r.arms["left"].distance is not None for r in on_arrived), "the obstacle was never seen"
 
 
+@pytest.mark.ros
 def test_no_kinect_is_a_clear_error(ros_env, tmp_path):
     if _core.freenect_device_count() > 0:
         pytest.skip("a Kinect is attached")
@@ -200,6 +203,7 @@ def test_freenect_needs_the_kinect_size(tmp_path):
     )
 
 
+@pytest.mark.ros
 def test_daemon_under_fakenect_matches_replay(ros_env, recording, test_robot, tmp_path):
     """`baxter-guard run --source freenect` on the dump: results.jsonl and the published distances of
     the recording's frames match the guard on the recording itself. The dump leads in with 0.5 s
@@ -274,6 +278,7 @@ def sources_here(ros_env) -> dict[str, dict]:
     return source_statuses(ros_env)
 
 
+@pytest.mark.ros
 def test_sources_names_the_absent_sensors(sources_here):
     """Without a sensor attached, `sources` says which one is missing."""
     attached = [
@@ -292,6 +297,7 @@ def test_sources_names_the_absent_sensors(sources_here):
     )
 
 
+@pytest.mark.ros
 def test_sources_says_what_works_here(ros_env, sources_here, tmp_path):
     """`baxter-guard sources --json`: fakenect stands in for a Kinect; the test's ROS master is
     found, an absent one is named."""

@@ -31,7 +31,7 @@ from test_daemon import DEPTH_TOPIC, SMALL, DaemonProcess, fresh_edge, stale_edg
 from test_fakenect import KINECT, fakenect_env, lost
 from test_ros_bridge import Peer, image_fields, ros_env  # noqa: F401  (ros_env is a fixture)
 
-pytestmark = pytest.mark.filterwarnings("ignore:notifyAll:DeprecationWarning")
+pytestmark = [pytest.mark.ros, pytest.mark.filterwarnings("ignore:notifyAll:DeprecationWarning")]
 
 ROBOT = {"name": "test_dual_arm", "urdf": URDF_DIR / "test_dual_arm.urdf"}
 RATE_HZ = 30  # camera.fps of the configuration: the rate the watchdog's limits are set for
@@ -365,6 +365,7 @@ def rss_mb(pid: int) -> float:
         return next(int(line.split()[1]) for line in status if line.startswith("VmRSS:")) / 1024
 
 
+@pytest.mark.fakenect
 @pytest.mark.skipif(shutil.which("fakenect") is None, reason="needs Debian's libfreenect-bin")
 def test_frames_at_three_times_the_rate_are_processed_or_counted(ros_env, test_robot, tmp_path):
     images = [rendered(test_robot, KINECT, gap_m=gap)[2].depth for gap in (0.2, 0.1, 0.05)]

@@ -16,7 +16,7 @@ from scenes import T_CAMERA_BASE, joints, rendered
 from test_daemon import ANALYTIC, DEPTH_TOPIC, write_inputs
 from test_ros_bridge import Peer, image_fields, ros_env, send_joints  # noqa: F401  (ros_env is a fixture)
 
-pytestmark = pytest.mark.filterwarnings("ignore:notifyAll:DeprecationWarning")
+pytestmark = [pytest.mark.ros, pytest.mark.filterwarnings("ignore:notifyAll:DeprecationWarning")]
 
 
 def test_record_writes_what_was_published(ros_env, test_robot, tmp_path):

@@ -210,6 +210,7 @@ def test_depth_decoding_errors_name_the_value():
         depth_from_image(msg, 8, 6)
 
 
+@pytest.mark.ros
 def test_joint_states_are_matched_and_bad_ones_skipped(bridge, peer, caplog):
     send_joints(peer, 10.0, ["torso_t0", *JOINTS], [0.0, 0.1, 0.2, 0.3, 0.4, 0.5])
     assert wait_until(lambda: has_stamp(bridge, 10.0))
@@ -226,6 +227,7 @@ def test_joint_states_are_matched_and_bad_ones_skipped(bridge, peer, caplog):
     assert bridge.joints_at(10.004)[0] == 10.0
 
 
+@pytest.mark.ros
 @pytest.mark.parametrize("encoding", ["16UC1", "32FC1"])
 def test_depth_image_is_decoded_with_the_nearest_joints(bridge, peer, encoding):
     base = 20.0 if encoding == "16UC1" else 30.0
@@ -245,6 +247,7 @@ def test_depth_image_is_decoded_with_the_nearest_joints(bridge, peer, encoding):
     assert frame.joints.tolist() == [1.0, 1.1, 1.2, 1.3, 1.4]
 
 
+@pytest.mark.ros
 def test_malformed_images_are_skipped_and_the_next_good_one_processed(bridge, peer, caplog):
     send_joints(peer, 40.0, JOINTS, [0.0] * 5)
     assert wait_until(lambda: has_stamp(bridge, 40.0))
@@ -308,6 +311,7 @@ def in_base(p_camera) -> np.ndarray:
     return T_BASE_CAMERA[:3, :3] @ np.asarray(p_camera) + T_BASE_CAMERA[:3, 3]
 
 
+@pytest.mark.ros
 def test_results_arrive_at_a_subscriber(bridge, peer):
     topics = {
         "/baxter_guard/markers": "visualization_msgs/MarkerArray",
@@ -351,6 +355,7 @@ def test_results_arrive_at_a_subscriber(bridge, peer):
     assert peer.received("/baxter_guard/stale")[0]["data"] is True
 
 
+@pytest.mark.ros
 def test_joint_commands_arrive_in_velocity_mode(bridge, peer):
     for arm in ARM_JOINTS:
         peer("subscribe", f"/robot/limb/{arm}/joint_command", type="baxter_core_msgs/JointCommand")
@@ -370,6 +375,7 @@ def test_joint_commands_arrive_in_velocity_mode(bridge, peer):
         bridge.command("middle", ["a"], [0.0])
 
 
+@pytest.mark.ros
 def test_commanding_is_off_by_default(bridge):
     quiet = RosBridge(JOINTS, CAMERA)
     try:

@@ -15,7 +15,10 @@ import pytest
 
 from baxter_guard.io.recording import Recording
 
-pytestmark = pytest.mark.skipif(shutil.which("rosmaster") is None, reason="needs Debian's ROS 1 (rosmaster)")
+pytestmark = [
+    pytest.mark.ros,
+    pytest.mark.skipif(shutil.which("rosmaster") is None, reason="needs Debian's ROS 1 (rosmaster)"),
+]
 
 SOAK = Path(__file__).resolve().parent.parent / "tools" / "soak.py"
 CLI = [sys.executable, "-c", "from baxter_guard.cli import main; main()"]
