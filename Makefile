@@ -93,5 +93,11 @@ sanitize: $(STAMPS)/python-deps $(STAMPS)/system
 bench: setup
 	$(VENV)/bin/baxter-guard bench
 
+# The mutation check of the C++ core (docs/testing.md): a scratch copy of HEAD in /tmp, built there;
+# not part of make test (about half an hour on 2 cores). The table goes to build/mutation.md.
+.PHONY: mutation
+mutation: $(STAMPS)/python-deps $(STAMPS)/system
+	$(PY) tools/mutation_check.py -o build/mutation.md
+
 clean:
 	rm -rf build $(VENV)
