@@ -20,7 +20,7 @@ from baxter_guard.result import ARMS
 from baxter_guard.sim.scenes import SCENES
 from test_cli import run
 
-KEYS = {"detection_accuracy", "robot_iou", "unnecessary_avoidance", "median_distance_error_m", "fps"}
+KEYS = {"detection_accuracy", "false_alarms", "robot_iou", "unnecessary_avoidance", "median_distance_error_m", "fps"}
 SCENE_SET = ("hand_approach_forearm", "hand_passing")
 FRAMES = 6
 
@@ -103,6 +103,17 @@ def test_accuracy_is_the_metric_on_the_replayed_results(evaluation, tmp_path, me
         score = scored(tmp_path / scene / "results.jsonl", recording / "truth.jsonl", d_obs)
         assert score.pairs == FRAMES * len(ARMS)
         assert score.correct / score.pairs == results["scenes"][scene][method]["detection_accuracy"]  # exactly
+        # False alarms counted here from the two files: nothing true inside d_obs, a distance below d_obs - 2 cm.
+        lines = zip(jsonl(tmp_path / scene / "results.jsonl"), jsonl(recording / "truth.jsonl"))
+        alarms = sum(
+            1
+            for r, t in lines
+            for arm in ARMS
+            if (t["arms"][arm]["distance"] is None or t["arms"][arm]["distance"] >= d_obs)
+            and r["arms"][arm]["distance"] is not None
+            and r["arms"][arm]["distance"] < d_obs - 0.02
+        )
+        assert results["scenes"][scene][method]["false_alarms"] == alarms
         correct, pairs = correct + score.correct, pairs + score.pairs
     assert correct / pairs == results["methods"][method]["detection_accuracy"]
 

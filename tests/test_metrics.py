@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from baxter_guard.evaluation.quality import MaskCounts, SceneScore, combine, detection_correct
+from baxter_guard.evaluation.quality import MaskCounts, SceneScore, combine, detection_correct, false_alarm
 from baxter_guard.result import LABEL_NONE, LABEL_OBSTACLE, LABEL_OTHER, LABEL_ROBOT
 
 D_OBS = 0.3
@@ -31,6 +31,21 @@ def test_detection_rule(reported, truth, correct):
     assert detection_correct(reported, truth, D_OBS) is correct
 
 
+@pytest.mark.parametrize(
+    "reported, truth, alarm",
+    [
+        (0.15, None, True),  # something reported where nothing is
+        (0.27, 0.40, True),  # an obstacle beyond d_obs reported inside it
+        (0.29, 0.40, False),  # within 2 cm of d_obs
+        (None, None, False),
+        (0.05, 0.10, False),  # a wrong distance of a real obstacle is not a false alarm
+        (None, 0.10, False),  # nor is a missed one
+    ],
+)
+def test_false_alarm_rule(reported, truth, alarm):
+    assert false_alarm(reported, truth, D_OBS) is alarm
+
+
 def test_mask_iou_counts_only_the_roi():
     labels = np.array([[LABEL_ROBOT, LABEL_ROBOT, LABEL_OBSTACLE, LABEL_NONE]])
     truth = np.array([[LABEL_ROBOT, LABEL_OTHER, LABEL_ROBOT, LABEL_ROBOT]])
@@ -51,6 +66,7 @@ def test_scene_score_and_pooling():
     assert s["detection_accuracy"] == pytest.approx(2 / 3)
     assert s["median_distance_error_m"] == pytest.approx(0.055)
     assert s["unnecessary_avoidance"] == 0 and not near.needs_no_avoidance
+    assert s["false_alarms"] == 0
     assert s["fps"] == pytest.approx(50.0)
 
     passing = SceneScore(D_OBS, 0.25)
@@ -62,4 +78,5 @@ def test_scene_score_and_pooling():
     assert pooled["pairs"] == 4
     assert pooled["detection_accuracy"] == pytest.approx(2 / 4)
     assert pooled["unnecessary_avoidance"] == 1 and pooled["scenes_needing_no_avoidance"] == 1
+    assert pooled["false_alarms"] == 1 and passing.summary()["false_alarms"] == 1
     assert pooled["fps"] == pytest.approx(50.0)

@@ -8,6 +8,7 @@ add_library(baxter_guard_core STATIC
   perception/cloud.cpp
   perception/collision.cpp
   perception/config.cpp
+  perception/directional_radii.cpp
   perception/kmeans.cpp
   perception/pipeline.cpp
   perception/roi.cpp

@@ -68,3 +68,23 @@ TEST(RobotSurface, SphereSurfaceDistanceAndPoint) {
   EXPECT_EQ(k, 1);
   EXPECT_TRUE(on.isApprox(Eigen::Vector3d(1, 0.3, 2)));
 }
+
+TEST(SphereModel, ResetForgetsRadiiEnvelopesAndUpdates) {
+  RoiPoints p;
+  for (int i = 0; i < 20; ++i) {
+    p.x.push_back(0), p.y.push_back(0), p.z.push_back(0);
+    p.nearest_point.push_back(0);
+    p.nearest_point_distance.push_back(0.1f);
+  }
+  const std::vector<std::uint8_t> robot(20, 1);
+  SphereModel model(0.0, 1, 0.0);
+  model.update(p, robot, 1);
+  ASSERT_EQ(model.updates(), std::vector<std::int32_t>{1});
+  model.reset();
+  // The first frame after a reset refines against nothing: no sphere is learned or has a radius.
+  EXPECT_TRUE(model.radii().empty());
+  EXPECT_TRUE(model.envelopes().empty());
+  EXPECT_TRUE(model.updates().empty());
+  model.update(p, robot, 1);
+  EXPECT_EQ(model.updates(), std::vector<std::int32_t>{1});
+}

@@ -327,6 +327,7 @@ class PipelineConfig:
     carve_free_space: bool
     conservative_distance: bool
     contact_object: bool
+    directional_radii: bool
     method: Method
     object_beyond_tool: bool
     occlusion_prior: bool
@@ -335,6 +336,7 @@ class PipelineConfig:
     seed_spheres: bool
     stages: Stages
     surface_obstacles: bool
+    unlearned_by_segment: bool
     def __init__(self) -> None:
         ...
     @property

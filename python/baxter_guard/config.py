@@ -141,6 +141,12 @@ class SelfIdentificationConfig(_Section):
         description="guard method: a robot superpixel's point is released only when it lies outside every "
         "learned sphere's envelope by the noise margin (the model is the union of its spheres), not only its nearest",
     )
+    unlearned_by_segment: bool = Field(
+        True,
+        description="guard method: a robot superpixel's point whose sphere is not learned yet is released when it "
+        "lies outside the largest learned envelope on that sphere's segment (or, if none, of the whole model) by the "
+        "noise margin, so a sphere first seen while a person touches it does not learn the person",
+    )
     envelope_quantile: float = Field(
         1.0,
         gt=0,
@@ -190,6 +196,12 @@ class SphereModelConfig(_Section):
     )
     occlusion_prior: bool = Field(
         True, description="guard method: a sphere never seen takes the largest radius seen on its segment"
+    )
+    directional: bool = Field(
+        True,
+        description="guard method: each sphere also keeps its radius per direction bin (24, in its link's frame), "
+        "learned like the sphere's, and obstacles are measured against the radius towards them (a link is not "
+        "round about its skeleton)",
     )
 
 

@@ -63,6 +63,7 @@ void SkeletonModel::compute(const std::vector<Eigen::Isometry3d>& T_base_frame, 
   const Eigen::Index n_segments = static_cast<Eigen::Index>(segments_.size());
   out.segment_start_camera.resize(3, n_segments);
   out.segment_end_camera.resize(3, n_segments);
+  out.segment_rotation_camera.resize(segments_.size());
   out.segment_arm.resize(segments_.size());
   out.segment_movable.resize(segments_.size());
   out.segment_first_point.resize(segments_.size());
@@ -75,6 +76,8 @@ void SkeletonModel::compute(const std::vector<Eigen::Isometry3d>& T_base_frame, 
     const ResolvedSegment& segment = segments_[s];
     out.segment_start_camera.col(s) = place(segment.start, T_base_frame, T_camera_base);
     out.segment_end_camera.col(s) = place(segment.end, T_base_frame, T_camera_base);
+    out.segment_rotation_camera[static_cast<std::size_t>(s)] =
+        T_camera_base.linear() * T_base_frame[static_cast<std::size_t>(segment.start.frame)].linear();
     out.segment_arm[s] = static_cast<std::int8_t>(segment.arm);
     out.segment_movable[s] = segment.movable ? 1 : 0;
     const double length = (out.segment_end_camera.col(s) - out.segment_start_camera.col(s)).norm();

@@ -45,7 +45,9 @@ struct SkeletonDefinition {
 struct Skeleton {
   Eigen::Matrix3Xd segment_start_camera;  // X_i of each segment
   Eigen::Matrix3Xd segment_end_camera;    // X_{i+1} of each segment
-  std::vector<std::int8_t> segment_arm;   // Arm of each segment
+  /// R_camera_link of the link frame that carries each segment (the frame of its start point).
+  std::vector<Eigen::Matrix3d> segment_rotation_camera;
+  std::vector<std::int8_t> segment_arm;  // Arm of each segment
   std::vector<std::uint8_t> segment_movable;
   std::vector<std::int32_t> segment_first_point;         // index of the segment's j = 0 point in points_camera
   std::vector<std::int32_t> segment_divisions;           // m of eq. 5 for the segment

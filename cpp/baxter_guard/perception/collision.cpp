@@ -45,13 +45,13 @@ double FreeSpace::carvedDistance(const Eigen::Vector3d& p, const Eigen::Vector3d
 
 double RobotSurface::distance(const Eigen::Vector3d& p, Eigen::Vector3d& surface, std::int32_t& sphere) const {
   Eigen::Vector3d centre = p;
-  double radius = 0.0, best = std::numeric_limits<double>::infinity();
+  double surface_radius = 0.0, best = std::numeric_limits<double>::infinity();
   if (centres && free_space) {
     // The nearest few spheres by |p - x_k| - r*_k, each carved by free space; the least carved distance.
     std::array<std::pair<double, std::int32_t>, kCarvedCandidates> nearest;
     nearest.fill({std::numeric_limits<double>::infinity(), -1});
     for (const std::int32_t k : *spheres) {
-      const double d = (p - centres->col(k)).norm() - (*radii)[k];
+      const double d = (p - centres->col(k)).norm() - radius(k, p);
       if (d >= nearest.back().first) continue;
       std::size_t slot = nearest.size() - 1;
       while (slot > 0 && nearest[slot - 1].first > d) nearest[slot] = nearest[slot - 1], --slot;
@@ -60,7 +60,7 @@ double RobotSurface::distance(const Eigen::Vector3d& p, Eigen::Vector3d& surface
     for (const auto& [d, k] : nearest) {
       if (k < 0 || d >= best) continue;  // carving only lengthens a distance
       Eigen::Vector3d carved_surface;
-      const double carved = free_space->carvedDistance(p, centres->col(k), (*radii)[k], carved_surface);
+      const double carved = free_space->carvedDistance(p, centres->col(k), radius(k, p), carved_surface);
       if (carved < best) best = carved, sphere = k, surface = carved_surface;
     }
     return best;
@@ -68,8 +68,9 @@ double RobotSurface::distance(const Eigen::Vector3d& p, Eigen::Vector3d& surface
   if (centres) {
     // Sphere model: |p - x_k| - r*_k, nearest sphere first, ties to the lowest k.
     for (const std::int32_t k : *spheres) {
-      const double d = (p - centres->col(k)).norm() - (*radii)[k];
-      if (d < best) best = d, sphere = k, centre = centres->col(k), radius = (*radii)[k];
+      const double r_k = radius(k, p);
+      const double d = (p - centres->col(k)).norm() - r_k;
+      if (d < best) best = d, sphere = k, centre = centres->col(k), surface_radius = r_k;
     }
   } else {
     Eigen::Vector3f nearest;
@@ -77,12 +78,12 @@ double RobotSurface::distance(const Eigen::Vector3d& p, Eigen::Vector3d& surface
                               static_cast<float>(p.z()), &nearest) -
            neighbourhood_radius;
     centre = nearest.cast<double>();
-    radius = neighbourhood_radius;
+    surface_radius = neighbourhood_radius;
     sphere = -1;
   }
   const Eigen::Vector3d towards = p - centre;
   const double length = towards.norm();
-  surface = length > 0 ? Eigen::Vector3d(centre + radius * towards / length) : centre;
+  surface = length > 0 ? Eigen::Vector3d(centre + surface_radius * towards / length) : centre;
   return best;
 }
 

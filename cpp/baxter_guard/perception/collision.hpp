@@ -41,11 +41,16 @@ struct RobotSurface {
   const std::vector<SegmentF>* segments = nullptr;  // previous method
   const std::vector<std::int32_t>* segment_ids = nullptr;
   double neighbourhood_radius = 0.0;
-  const FreeSpace* free_space = nullptr;       // guard method: spheres carved by the depth image
-  static constexpr int kCarvedCandidates = 4;  // the nearest spheres of a point that are carved
+  const FreeSpace* free_space = nullptr;         // guard method: spheres carved by the depth image
+  const DirectionalRadii* directions = nullptr;  // guard method: r*_k towards p from its direction bin
+  static constexpr int kCarvedCandidates = 4;    // the nearest spheres of a point that are carved
 
   /// Signed distance from p to the model's surface; `surface` gets the model point towards p.
   double distance(const Eigen::Vector3d& p, Eigen::Vector3d& surface, std::int32_t& sphere) const;
+  /// r*_k of sphere k towards p.
+  double radius(std::int32_t k, const Eigen::Vector3d& p) const {
+    return directions ? directions->radius(k, p.cast<float>(), (*radii)[k]) : (*radii)[k];
+  }
 };
 
 /// First-order filter of the obstacle-side collision point of one arm (eq. 13).

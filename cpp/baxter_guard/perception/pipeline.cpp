@@ -30,6 +30,8 @@ Pipeline::Pipeline(const RobotModel& robot, const SkeletonModel& skeleton, const
       spheres_(config.sphere_filter, config.sphere_min_points, config.sphere_initial_radius_m,
                config.sphere_radius_quantile, config.envelope_quantile,
                config.method == Method::Guard && config.seed_spheres),
+      directions_(config.sphere_filter, config.sphere_min_points, config.sphere_radius_quantile, config.seed_spheres,
+                  config.sphere_learned_updates),
       filters_{CollisionFilter(config.collision_filter, config.method == Method::Guard ? config.jump_reset_m : 0.0),
                CollisionFilter(config.collision_filter, config.method == Method::Guard ? config.jump_reset_m : 0.0)},
       noise_{config.noise_sigma_a_m, config.noise_sigma_b_per_m, config.margin_sigmas, config.margin_min_m} {
@@ -39,6 +41,7 @@ Pipeline::Pipeline(const RobotModel& robot, const SkeletonModel& skeleton, const
 void Pipeline::reset() {
   kmeans_.reset();
   spheres_.reset();
+  directions_.reset();
   for (CollisionFilter& f : filters_) f.reset();
 }
 
@@ -80,13 +83,17 @@ void Pipeline::process(const std::uint16_t* depth, const Eigen::VectorXd& q, dou
     classifySuperpixels(roi_, cluster_, means, sizes, roi_filter_.segments(), links_, skeleton_.end_effectors_camera,
                         config_.robot_threshold_m, config_.object_radius_m, config_.obstacle_radius_m,
                         out.superpixel_labels, out.superpixel_obstacle_arms, point_labels_);
-    const SphereView view{&skeleton_.points_camera, &spheres_.radii(), &spheres_.envelopes(), &spheres_.updates(),
-                          config_.sphere_learned_updates};
+    const bool directional = guard && config_.directional_radii;
+    if (directional) directions_.setSkeleton(skeleton_);
+    const SphereView view{&skeleton_.points_camera,       &spheres_.radii(),
+                          &spheres_.envelopes(),          &spheres_.updates(),
+                          config_.sphere_learned_updates, directional ? &directions_ : nullptr,
+                          &skeleton_.point_segment};
     if (guard) {
       // Robot points against the model learned so far, then the object held beyond the tool and to
       // contact (eq. 9, 11).
-      refineRobot(roi_, cluster_, out.superpixel_labels, view, noise_, config_.refine_robot,
-                  config_.release_outside_union, point_labels_);
+      const RefineRules rules{config_.refine_robot, config_.release_outside_union, config_.unlearned_by_segment};
+      refineRobot(roi_, cluster_, out.superpixel_labels, view, noise_, rules, surface_buffers_, point_labels_);
       if (config_.object_beyond_tool)
         holdBeyondTool(roi_, cluster_, out.superpixel_labels, skeleton_, links_, noise_, config_.object_contact_m,
                        surface_buffers_, point_labels_);
@@ -95,6 +102,7 @@ void Pipeline::process(const std::uint16_t* depth, const Eigen::VectorXd& q, dou
                              out.superpixel_labels, surface_buffers_, point_labels_);
     }
     spheres_.update(roi_, point_labels_.model, sphere_count);
+    if (directional) directions_.update(roi_, point_labels_.model, skeleton_);
     if (guard && config_.occlusion_prior) spheres_.applyOcclusionPrior(skeleton_.point_segment);
     if (guard && config_.surface_obstacles)
       surfaceObstacles(roi_, cluster_, view, links_, config_.obstacle_radius_m, config_.obstacle_min_points,
@@ -140,6 +148,7 @@ void Pipeline::process(const std::uint16_t* depth, const Eigen::VectorXd& q, dou
       surface.radii = &spheres_.radii();
       surface.spheres = &links_.spheres[arm];
       if (guard && config_.carve_free_space) surface.free_space = &free_space;
+      if (guard && config_.directional_radii) surface.directions = &directions_;
     } else {
       surface.segments = &roi_filter_.segments();
       surface.segment_ids = &links_.segments[arm];

@@ -53,6 +53,7 @@ class Pipeline {
   PclRoiSearch pcl_roi_;             // Stages::PclPrimitives only
   PclKMeansSuperpixels pcl_kmeans_;  // Stages::PclPrimitives only
   SphereModel spheres_;
+  DirectionalRadii directions_;
   std::array<CollisionFilter, 2> filters_;
   DepthNoise noise_;
   SurfaceBuffers surface_buffers_;

@@ -26,7 +26,11 @@ class SphereModel {
   /// least T_k points take r_k (the q-quantile distance) through the filter of eq. 10.
   /// `sphere_count` is the number of x_k this frame; a change resets the radii.
   void update(const RoiPoints& points, const std::vector<std::uint8_t>& is_robot, int sphere_count);
-  void reset() { radii_.clear(); }
+  /// Forgets the model: until the next update no sphere has a radius, an envelope or an update.
+  void reset() {
+    radii_.clear(), envelopes_.clear(), radii_out_.clear(), envelopes_out_.clear();
+    updates_.clear(), counts_.clear();
+  }
 
   /// Spheres never updated take the largest filtered radius of the updated spheres on their
   /// segment (`point_segment`: the segment of each x_k); their envelope likewise. A sphere the

@@ -15,13 +15,14 @@ float DepthNoise::margin(float z_m) const {
 
 namespace {
 
-/// Whether ROI point i lies within `margin` of some learned sphere's envelope, |p - x_s| <= R*_s + margin.
-bool insideAnyEnvelope(const RoiPoints& points, std::size_t i, const SphereView& spheres, float margin) {
+/// Whether ROI point p lies within `margin` of some learned sphere's envelope, |p - x_s| <= R*_s + margin.
+bool insideAnyEnvelope(const Eigen::Vector3f& p, const SphereView& spheres, float margin) {
   const Eigen::Matrix3Xd& centres = *spheres.centres;
   for (Eigen::Index s = 0; s < centres.cols(); ++s) {
-    if (!spheres.learned(static_cast<std::int32_t>(s))) continue;
+    const auto k = static_cast<std::int32_t>(s);
+    if (!spheres.learned(k)) continue;
     const double reach = (*spheres.envelopes)[s] + margin;
-    const double dx = points.x[i] - centres(0, s), dy = points.y[i] - centres(1, s), dz = points.z[i] - centres(2, s);
+    const double dx = p.x() - centres(0, s), dy = p.y() - centres(1, s), dz = p.z() - centres(2, s);
     if (dx * dx + dy * dy + dz * dz <= reach * reach) return true;
   }
   return false;
@@ -31,19 +32,43 @@ bool insideAnyEnvelope(const RoiPoints& points, std::size_t i, const SphereView&
 
 void refineRobot(const RoiPoints& points, const std::vector<std::int32_t>& cluster,
                  const std::vector<std::int8_t>& superpixel_labels, const SphereView& spheres, const DepthNoise& noise,
-                 bool refine, bool union_of_spheres, PointLabels& out) {
+                 const RefineRules& rules, SurfaceBuffers& buffers, PointLabels& out) {
   const std::size_t n = points.size();
   out.model.assign(out.robot.begin(), out.robot.end());
-  if (!refine || spheres.updates->empty()) return;
+  if (!rules.refine || spheres.updates->empty()) return;
+  std::vector<double>& segment_envelope = buffers.segment_envelope;
+  double model_envelope = 0.0;  // the largest learned envelope of all
+  segment_envelope.clear();
+  const bool by_segment = rules.unlearned_by_segment && spheres.point_segment;
+  if (by_segment) {
+    const std::vector<std::int32_t>& segment = *spheres.point_segment;
+    for (std::size_t s = 0; s < segment.size(); ++s) {
+      const auto g = static_cast<std::size_t>(segment[s]);
+      if (segment_envelope.size() <= g) segment_envelope.resize(g + 1, 0.0);
+      if (!spheres.learned(static_cast<std::int32_t>(s))) continue;
+      segment_envelope[g] = std::max(segment_envelope[g], (*spheres.envelopes)[s]);
+      model_envelope = std::max(model_envelope, (*spheres.envelopes)[s]);
+    }
+  }
   for (std::size_t i = 0; i < n; ++i) {
     const std::int32_t k = points.nearest_point[i];
-    if (!spheres.learned(k)) continue;
+    if (!spheres.learned(k)) {
+      if (!by_segment || superpixel_labels[cluster[i]] != kRobot) continue;
+      const double on_segment = segment_envelope[static_cast<std::size_t>((*spheres.point_segment)[k])];
+      const double prior = on_segment > 0.0 ? on_segment : model_envelope;
+      if (prior <= 0.0 || points.nearest_point_distance[i] - prior <= noise.margin(points.z[i])) continue;
+      out.robot[i] = out.model[i] = 0;
+      out.label[i] = kOther;
+      out.arms[i] = 0;
+      continue;
+    }
+    const Eigen::Vector3f p(points.x[i], points.y[i], points.z[i]);
     const auto envelope = static_cast<float>((*spheres.envelopes)[k]);
     const float outside = points.nearest_point_distance[i] - envelope;
     if (superpixel_labels[cluster[i]] == kRobot) {
       // A robot superpixel's point beyond its envelope by more than the sensor's noise is not robot.
       const float margin = noise.margin(points.z[i]);
-      if (outside > margin && !(union_of_spheres && insideAnyEnvelope(points, i, spheres, margin))) {
+      if (outside > margin && !(rules.union_of_spheres && insideAnyEnvelope(p, spheres, margin))) {
         out.robot[i] = out.model[i] = 0;
         out.label[i] = kOther;
         out.arms[i] = 0;
@@ -128,8 +153,12 @@ void surfaceObstacles(const RoiPoints& points, const std::vector<std::int32_t>& 
       for (const std::int32_t s : links.spheres[arm]) {
         const float dx = points.x[i] - centres(0, s), dy = points.y[i] - centres(1, s),
                     dz = points.z[i] - centres(2, s);
-        const float reach = d_obs + static_cast<float>((*spheres.radii)[s]);
-        if (dx * dx + dy * dy + dz * dz < reach * reach) {
+        const float d2 = dx * dx + dy * dy + dz * dz;
+        const float bound = d_obs + static_cast<float>(spheres.radiusBound(s));
+        if (d2 >= bound * bound) continue;
+        const float reach =
+            d_obs + static_cast<float>(spheres.radius(s, Eigen::Vector3f(points.x[i], points.y[i], points.z[i])));
+        if (d2 < reach * reach) {
           out.arms[i] |= static_cast<std::uint8_t>(1u << arm);
           ++near[arm][cluster[i]];
           break;

@@ -5,10 +5,12 @@
 // sphere-model surface, the measure of eq. 13, instead of their superpixel mean to the axis (eq. 12).
 
 #include "baxter_guard/perception/classify.hpp"
+#include "baxter_guard/perception/directional_radii.hpp"
 #include "baxter_guard/perception/roi.hpp"
 
 #include <Eigen/Core>
 
+#include <algorithm>
 #include <array>
 #include <cstdint>
 #include <vector>
@@ -24,14 +26,24 @@ struct DepthNoise {
 };
 
 /// The learned sphere model as the rules see it: x_k, r*_k, the envelopes R*_k and how often each
-/// sphere was updated; a sphere is learned after `learned_updates` updates.
+/// sphere was updated; a sphere is learned after `learned_updates` updates. With `directions`, the
+/// radius of sphere k towards a point is that of its learned direction bin.
 struct SphereView {
   const Eigen::Matrix3Xd* centres = nullptr;
   const std::vector<double>* radii = nullptr;
   const std::vector<double>* envelopes = nullptr;
   const std::vector<std::int32_t>* updates = nullptr;
   int learned_updates = 0;
+  const DirectionalRadii* directions = nullptr;
+  const std::vector<std::int32_t>* point_segment = nullptr;  // the segment of each x_k
   bool learned(std::int32_t k) const { return (*updates)[k] >= learned_updates && (*updates)[k] > 0; }
+  /// r*_k towards p (camera frame), and an upper bound of it over all directions.
+  double radius(std::int32_t k, const Eigen::Vector3f& p) const {
+    return directions ? directions->radius(k, p, (*radii)[k]) : (*radii)[k];
+  }
+  double radiusBound(std::int32_t k) const {
+    return directions ? std::max((*radii)[k], directions->maxRadius(k)) : (*radii)[k];
+  }
 };
 
 /// Per-frame scratch of requireObjectContact and surfaceObstacles, reused across frames.
@@ -41,6 +53,14 @@ struct SurfaceBuffers {
   std::vector<std::int8_t> beyond;                // per point: 1 + the arm whose tool it lies beyond, or 0
   std::array<std::vector<std::int32_t>, 2> near;  // per arm and superpixel: points within d_obs
   Eigen::Matrix3Xf centres;                       // x_k in single precision
+  std::vector<double> segment_envelope;           // per segment: the largest learned R*_k, 0 if none
+};
+
+/// Which of refineRobot's rules apply.
+struct RefineRules {
+  bool refine = true;                // release and absorb against the learned envelopes at all
+  bool union_of_spheres = true;      // release only outside every learned envelope
+  bool unlearned_by_segment = true;  // a sphere not learned yet releases by its segment's envelopes
 };
 
 /// Robot points, before the sphere update (uses the previous frame's model). In a robot superpixel
@@ -51,10 +71,15 @@ struct SurfaceBuffers {
 /// label kOther. Outside robot superpixels, a point inside a
 /// learned envelope (|p - x_k*| <= R*_k) is robot. `out.model` marks the points that update the
 /// sphere model: the robot points of robot superpixels only, so an envelope never grows from what
-/// it absorbed. With `refine` false the paper's labels stand and `out.model` = `out.robot`.
+/// it absorbed. With `unlearned_by_segment`, a robot superpixel's point whose sphere is not learned
+/// yet is released by the largest learned envelope on that sphere's segment, or, when the segment
+/// has none, of the whole model (a sphere first seen while a person touches it would otherwise learn
+/// the person: a link is no thicker where it was hidden than where it was seen, and none is thicker
+/// than the thickest part of the robot seen so far). With `refine` false the paper's labels
+/// stand and `out.model` = `out.robot`.
 void refineRobot(const RoiPoints& points, const std::vector<std::int32_t>& cluster,
                  const std::vector<std::int8_t>& superpixel_labels, const SphereView& spheres, const DepthNoise& noise,
-                 bool refine, bool union_of_spheres, PointLabels& out);
+                 const RefineRules& rules, SurfaceBuffers& buffers, PointLabels& out);
 
 /// The object held in the gripper, which a robot superpixel absorbs (it touches the gripper) and
 /// which is within d_TH of the skeleton: nothing of the robot lies beyond its end-effector along

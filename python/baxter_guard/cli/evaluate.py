@@ -30,20 +30,27 @@ def scenes_table(results: dict, methods: list[str]) -> Table:
         for name in methods:
             m = by_method[name]
             error = m["median_distance_error_m"]
-            cells.append(_percent(m["detection_accuracy"]) + ("" if error is None else f" / {1000 * error:.0f} mm"))
+            alarms = m["false_alarms"]
+            cells.append(
+                _percent(m["detection_accuracy"])
+                + ("" if error is None else f" / {1000 * error:.0f} mm")
+                + (f" / {alarms} FA" if alarms else "")
+            )
         table.add_row(scene, *cells)
     return table
 
 
 def results_table(results: dict) -> Table:
     table = Table(title="Table 1 analogue (all scenes pooled)")
-    for column in ("method", "detection accuracy", "robot IoU", "unnecessary avoidance", "median |d − d*|", "fps"):
+    columns = ("method", "detection accuracy", "false alarms", "robot IoU", "unnecessary avoidance", "median |d − d*|")
+    for column in (*columns, "fps"):
         table.add_column(column, justify="left" if column == "method" else "right")
     for name, m in results["methods"].items():
         error = m["median_distance_error_m"]
         table.add_row(
             name,
             _percent(m["detection_accuracy"]),
+            str(m["false_alarms"]),
             _percent(m["robot_iou"]),
             f"{m['unnecessary_avoidance']} / {m['scenes_needing_no_avoidance']} scenes",
             "n/a" if error is None else f"{1000 * error:.1f} mm",

@@ -61,6 +61,14 @@ METHODS: dict[str, tuple[str, dict[str, dict]]] = {
         "guard, spheres measured without free-space carving",
         {"method": {"name": "guard"}, "collision": {"carve_free_space": False}},
     ),
+    "guard-unlearned-kept": (
+        "guard, a sphere not learned yet keeps every point of its robot superpixels",
+        {"method": {"name": "guard"}, "self_identification": {"unlearned_by_segment": False}},
+    ),
+    "guard-isotropic": (
+        "guard, one radius per sphere (no direction bins)",
+        {"method": {"name": "guard"}, "sphere_model": {"directional": False}},
+    ),
     "guard-filtered-distance": (
         "guard, the filtered pair of eq. 13 alone is reported",
         {"method": {"name": "guard"}, "collision": {"conservative": False}},

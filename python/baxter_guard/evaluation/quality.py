@@ -1,5 +1,5 @@
-"""How quality is measured (docs/metrics.md): detection accuracy over (frame, arm) pairs, robot-mask
-IoU inside the ROI, unnecessary avoidance, distance error. Pure functions of the reported and
+"""How quality is measured (docs/metrics.md): detection accuracy over (frame, arm) pairs, false
+alarms, robot-mask IoU inside the ROI, unnecessary avoidance, distance error. Pure functions of the reported and
 the true values, so that they can be tested on hand-made numbers."""
 
 from __future__ import annotations
@@ -18,6 +18,14 @@ def detection_correct(reported: float | None, truth: float | None, obstacle_radi
     if truth is not None and truth < obstacle_radius_m:
         return reported is not None and abs(reported - truth) <= max(0.02, 0.1 * truth)
     return reported is None or reported >= obstacle_radius_m - 0.02
+
+
+def false_alarm(reported: float | None, truth: float | None, obstacle_radius_m: float) -> bool:
+    """(docs/metrics.md) No obstacle inside the detection range (d* is none or ≥ d_obs), yet a
+    distance nearer than d_obs − 2 cm is reported: the wrong pairs of the second rule of
+    `detection_correct`."""
+    no_obstacle = truth is None or truth >= obstacle_radius_m
+    return no_obstacle and not detection_correct(reported, truth, obstacle_radius_m)
 
 
 @dataclass
@@ -46,6 +54,7 @@ class SceneScore:
     start_distance_m: float
     pairs: int = 0
     correct: int = 0
+    false_alarms: int = 0
     errors: list[float] = field(default_factory=list)
     mask: MaskCounts = field(default_factory=MaskCounts)
     min_true_distance: float = float("inf")
@@ -56,6 +65,7 @@ class SceneScore:
     def add_arm(self, reported: float | None, truth: float | None) -> None:
         self.pairs += 1
         self.correct += detection_correct(reported, truth, self.obstacle_radius_m)
+        self.false_alarms += false_alarm(reported, truth, self.obstacle_radius_m)
         if truth is not None:
             self.min_true_distance = min(self.min_true_distance, truth)
             if truth < self.obstacle_radius_m and reported is not None:
@@ -76,6 +86,7 @@ class SceneScore:
         median_ms = float(np.median(self.frame_ms)) if self.frame_ms else None
         return {
             "detection_accuracy": self.correct / self.pairs if self.pairs else None,
+            "false_alarms": self.false_alarms,
             "robot_iou": self.mask.iou,
             "unnecessary_avoidance": int(self.unnecessary_avoidance),
             "median_distance_error_m": float(np.median(self.errors)) if self.errors else None,
@@ -95,6 +106,7 @@ def combine(scores: list[SceneScore]) -> dict:
     frame_ms = [m for s in scores for m in s.frame_ms]
     return {
         "detection_accuracy": sum(s.correct for s in scores) / pairs if pairs else None,
+        "false_alarms": sum(s.false_alarms for s in scores),
         "robot_iou": mask.iou,
         "unnecessary_avoidance": sum(s.unnecessary_avoidance for s in scores),
         "median_distance_error_m": float(np.median(errors)) if errors else None,
