@@ -28,6 +28,10 @@ endif()
 
 include(cmake/Dependencies.cmake)
 
+# The warnings every target of the project compiles with, errors included: linked PRIVATE by each.
+add_library(baxter_guard_warnings INTERFACE)
+target_compile_options(baxter_guard_warnings INTERFACE -Wall -Wextra -Wpedantic -Wshadow -Werror)
+
 add_subdirectory(cpp/baxter_guard)
 if(SKBUILD)
   add_subdirectory(cpp/bindings)

@@ -18,7 +18,7 @@ add_library(baxter_guard_core STATIC
 )
 target_include_directories(baxter_guard_core PUBLIC ${PROJECT_SOURCE_DIR}/cpp)
 target_link_libraries(baxter_guard_core PUBLIC baxter_guard_thirdparty)
-target_compile_options(baxter_guard_core PRIVATE -Wall -Wextra -Wpedantic -Wshadow -Werror)
+target_link_libraries(baxter_guard_core PRIVATE baxter_guard_warnings)
 
 # Frame sources on PCL's io component (OpenNI2, VTK) and libfreenect: a library of its own so the
 # core stays free of them.
@@ -30,4 +30,4 @@ add_library(baxter_guard_io STATIC
 )
 target_include_directories(baxter_guard_io PUBLIC ${PROJECT_SOURCE_DIR}/cpp)
 target_link_libraries(baxter_guard_io PRIVATE baxter_guard_thirdparty_io)
-target_compile_options(baxter_guard_io PRIVATE -Wall -Wextra -Wpedantic -Wshadow -Werror)
+target_link_libraries(baxter_guard_io PRIVATE baxter_guard_warnings)

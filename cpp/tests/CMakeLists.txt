@@ -7,7 +7,7 @@ foreach(name config robot_model skeleton cloud roi kmeans sphere_model direction
   add_executable(test_${name} test_${name}.cpp)
   target_link_libraries(test_${name} PRIVATE baxter_guard_core GTest::gtest_main)
   target_compile_definitions(test_${name} PRIVATE BAXTER_GUARD_URDF_DIR="${BAXTER_GUARD_URDF_DIR}")
-  target_compile_options(test_${name} PRIVATE -Wall -Wextra -Werror)
+  target_link_libraries(test_${name} PRIVATE baxter_guard_warnings)
   gtest_discover_tests(test_${name})
 endforeach()
 
@@ -29,7 +29,7 @@ foreach(name latest_frame supervised_source openni2_source freenect_source kinec
   endif()
   add_executable(test_${name} test_${name}.cpp)
   target_link_libraries(test_${name} PRIVATE baxter_guard_io GTest::gtest_main)
-  target_compile_options(test_${name} PRIVATE -Wall -Wextra -Werror)
+  target_link_libraries(test_${name} PRIVATE baxter_guard_warnings)
   if(properties)
     gtest_discover_tests(test_${name} PROPERTIES ${properties})
   else()
