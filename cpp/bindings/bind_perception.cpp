@@ -33,6 +33,13 @@ void bindPerception(py::module_& m) {
       .value("GUARD", Method::Guard);
   py::enum_<Stages>(m, "Stages").value("CORE", Stages::Core).value("PCL_PRIMITIVES", Stages::PclPrimitives);
 
+  // The per-pixel and per-superpixel label codes of FrameResult (docs/formats.md), defined once in C++.
+  m.attr("LABEL_NONE") = static_cast<int>(kNone);
+  m.attr("LABEL_ROBOT") = static_cast<int>(kRobot);
+  m.attr("LABEL_OBSTACLE") = static_cast<int>(kObstacle);
+  m.attr("LABEL_OBJECT") = static_cast<int>(kObject);
+  m.attr("LABEL_OTHER") = static_cast<int>(kOther);
+  m.attr("SUPERPIXEL_EMPTY") = static_cast<int>(kEmptySuperpixel);
   // The bounds validate() checks (limits.hpp), under the names python/baxter_guard/config.py imports.
   m.attr("MAX_IMAGE_PX") = limits::kMaxImagePx;
   m.attr("MAX_FOCAL_PX") = limits::kMaxFocalPx;

@@ -6,7 +6,7 @@ import collections.abc
 import numpy
 import numpy.typing
 import typing
-__all__: list[str] = ['Arm', 'ArmCollision', 'DeviceError', 'FrameResult', 'FreenectDepth', 'FreenectOptions', 'FreenectSource', 'Intrinsics', 'KINECT_RAW_NO_READING', 'LatestFrameBuffer', 'MAX_DEPTH_M', 'MAX_DEPTH_UNIT_M', 'MAX_FOCAL_PX', 'MAX_IMAGE_PX', 'MAX_KMEANS_ITERATIONS', 'MAX_KMEANS_TOLERANCE_M', 'MAX_KMEANS_WORK', 'MAX_LEARNED_UPDATES', 'MAX_MARGIN_MIN_M', 'MAX_MARGIN_SIGMAS', 'MAX_NOISE_SIGMA_A_M', 'MAX_NOISE_SIGMA_B_PER_M', 'MAX_POINTS', 'MAX_RADIUS_M', 'MAX_ROBOT_DISTANCE_M', 'MAX_SUPERPIXELS', 'Method', 'OpenNI2Options', 'OpenNI2Source', 'Pipeline', 'PipelineConfig', 'RobotModel', 'Skeleton', 'SkeletonChain', 'SkeletonDefinition', 'SkeletonModel', 'SkeletonPoint', 'SourceState', 'Stages', 'SupervisorOptions', 'fakenect_path', 'freenect_device_count', 'kinect_depth_mm_from_raw', 'kinect_raw_from_depth_m', 'library_versions', 'openni2_device_uris']
+__all__: list[str] = ['Arm', 'ArmCollision', 'DeviceError', 'FrameResult', 'FreenectDepth', 'FreenectOptions', 'FreenectSource', 'Intrinsics', 'KINECT_RAW_NO_READING', 'LABEL_NONE', 'LABEL_OBJECT', 'LABEL_OBSTACLE', 'LABEL_OTHER', 'LABEL_ROBOT', 'LatestFrameBuffer', 'MAX_DEPTH_M', 'MAX_DEPTH_UNIT_M', 'MAX_FOCAL_PX', 'MAX_IMAGE_PX', 'MAX_KMEANS_ITERATIONS', 'MAX_KMEANS_TOLERANCE_M', 'MAX_KMEANS_WORK', 'MAX_LEARNED_UPDATES', 'MAX_MARGIN_MIN_M', 'MAX_MARGIN_SIGMAS', 'MAX_NOISE_SIGMA_A_M', 'MAX_NOISE_SIGMA_B_PER_M', 'MAX_POINTS', 'MAX_RADIUS_M', 'MAX_ROBOT_DISTANCE_M', 'MAX_SUPERPIXELS', 'Method', 'OpenNI2Options', 'OpenNI2Source', 'Pipeline', 'PipelineConfig', 'RobotModel', 'SUPERPIXEL_EMPTY', 'Skeleton', 'SkeletonChain', 'SkeletonDefinition', 'SkeletonModel', 'SkeletonPoint', 'SourceState', 'Stages', 'SupervisorOptions', 'fakenect_path', 'freenect_device_count', 'kinect_depth_mm_from_raw', 'kinect_raw_from_depth_m', 'library_versions', 'openni2_device_uris']
 class RobotModel:
     """
     A URDF robot as a KDL tree (urdfdom + kdl_parser); forward kinematics, eq. 2.
@@ -855,6 +855,11 @@ def openni2_device_uris() -> list[str]:
     URIs of the OpenNI2 devices attached now; DeviceError if OpenNI2 cannot start.
     """
 KINECT_RAW_NO_READING: int = 2047
+LABEL_NONE: int = 0
+LABEL_OBJECT: int = 3
+LABEL_OBSTACLE: int = 2
+LABEL_OTHER: int = 4
+LABEL_ROBOT: int = 1
 MAX_DEPTH_M: float = 10.0
 MAX_DEPTH_UNIT_M: float = 1.0
 MAX_FOCAL_PX: float = 100000.0
@@ -871,3 +876,4 @@ MAX_POINTS: int = 100000
 MAX_RADIUS_M: float = 2.0
 MAX_ROBOT_DISTANCE_M: float = 1.0
 MAX_SUPERPIXELS: int = 1000
+SUPERPIXEL_EMPTY: int = -1

@@ -7,9 +7,17 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-# Per-pixel and per-superpixel label codes (docs/formats.md).
-LABEL_NONE, LABEL_ROBOT, LABEL_OBSTACLE, LABEL_OBJECT, LABEL_OTHER = 0, 1, 2, 3, 4
-SUPERPIXEL_EMPTY = -1
+from . import _core
+
+# Per-pixel and per-superpixel label codes (docs/formats.md), as the C++ core defines them.
+LABEL_NONE, LABEL_ROBOT, LABEL_OBSTACLE, LABEL_OBJECT, LABEL_OTHER = (
+    _core.LABEL_NONE,
+    _core.LABEL_ROBOT,
+    _core.LABEL_OBSTACLE,
+    _core.LABEL_OBJECT,
+    _core.LABEL_OTHER,
+)
+SUPERPIXEL_EMPTY = _core.SUPERPIXEL_EMPTY
 ARMS = ("left", "right")
 
 
