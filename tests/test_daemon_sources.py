@@ -63,6 +63,20 @@ def test_device_frames_get_the_nearest_joints_and_unmatched_ones_are_rejected():
     assert not frames.ok
 
 
+def test_device_frames_stamped_before_the_last_one_delivered_are_rejected():
+    """A device clock that goes back (a driver restart, a clock step) must not reach a recording,
+    which refuses time going backwards, nor the filters: the frame is skipped and counted."""
+    depth = np.full((2, 3), 1000, np.uint16)
+    bridge = FakeBridge()
+    frames = DeviceFrames(
+        FakeDevice([(depth, 10.02, 0), (depth, 10.01, 1), (depth, 10.02, 2), (depth, 10.03, 3)]), bridge, "OpenNI2"
+    )
+    assert frames.next(0.1).t == 10.02
+    assert frames.next(0.1) is None
+    assert bridge.rejections == [("OpenNI2 frame", "frame stamp 10.010000 is before the previous frame's 10.020000")]
+    assert [frames.next(0.1).t, frames.next(0.1).t] == [10.02, 10.03]  # the same stamp again, then later: delivered
+
+
 def test_ros_frames_are_lost_when_the_topic_goes_quiet():
     clock, bridge = FakeClock(), FakeBridge()
     bridge.frames.append(DepthFrame(t=1.0, depth=np.zeros((2, 3), np.uint16), joints=np.zeros(2), joints_t=1.0))

@@ -57,9 +57,11 @@ class RosFrames:
 
 class DeviceFrames:
     """Frames from an `_core.OpenNI2Source` or `_core.FreenectSource` (latest frame wins, its own
-    thread), each with the bridge's joint state nearest its stamp; a frame without one is skipped
-    and counted in the bridge's rejections as a `label` frame. Lost while the source is not
-    streaming or no frame came for lost_after_s."""
+    thread), each with the bridge's joint state nearest its stamp; a frame without one, or stamped
+    before the last frame delivered (the device's clock went back), is skipped and counted in the
+    bridge's rejections as a `label` frame, so what consumes the frames (a recording, the guard's
+    filters) sees time go forward only. Lost while the source is not streaming or no frame came for
+    lost_after_s."""
 
     def __init__(
         self,
@@ -72,6 +74,7 @@ class DeviceFrames:
         self.source, self.bridge, self.label = source, bridge, label
         self.lost_after_s, self._clock = float(lost_after_s), clock
         self._last: float | None = None
+        self._last_t: float | None = None  # stamp of the last frame delivered
 
     def start(self) -> None:
         """Open the device; `_core.DeviceError` naming it when there is none."""
@@ -86,6 +89,12 @@ class DeviceFrames:
             return None
         depth, t, _seq = got
         self._last = self._clock()
+        if self._last_t is not None and t < self._last_t:
+            self.bridge.rejected(
+                f"{self.label} frame",
+                ValueError(f"frame stamp {t:.6f} is before the previous frame's {self._last_t:.6f}"),
+            )
+            return None
         match = self.bridge.joints_at(t)
         if match is None:
             self.bridge.rejected(
@@ -93,6 +102,7 @@ class DeviceFrames:
                 ValueError(f"no joint state within {self.bridge.match_tolerance_s} s of the frame stamp {t:.6f}"),
             )
             return None
+        self._last_t = t
         return Frame(t, depth, match[1])
 
     @property
