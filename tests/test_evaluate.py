@@ -142,11 +142,11 @@ def test_a_guard_that_reports_nothing_scores_the_share_without_obstacles(evaluat
         "--config",
         str(tmp_path / "blind.toml"),
     ]
-    for scene in SCENE_SET:
-        args += ["--scenes", scene]
-    result = run(*args)
+    result = run(*args)  # no --scenes: every scene with a recording in the folder
     assert result.returncode == 0, result.stderr
-    accuracy = json.loads((blind / "results.json").read_text())["methods"]["guard"]["detection_accuracy"]
+    blind_results = json.loads((blind / "results.json").read_text())
+    assert set(blind_results["scenes"]) == set(SCENE_SET)
+    accuracy = blind_results["methods"]["guard"]["detection_accuracy"]
 
     d_obs = GuardConfig().obstacles.obstacle_radius_m
     truths = [

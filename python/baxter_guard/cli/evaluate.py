@@ -122,8 +122,13 @@ def evaluate_command(
         if not kinect_data.is_dir():
             raise fail(f"--kinect-data {kinect_data}: no such folder")
         os.environ[KINECT_DATA_ENV] = str(kinect_data.resolve())  # the worker processes inherit it
-    has_real_data = bool(os.environ.get(KINECT_DATA_ENV))
-    chosen = scenes or [s for s in SCENES if has_real_data or s not in COMPOSITED_SCENES]
+    # The real depth is composited into a scene's recording when it is simulated: given recordings need none,
+    # and without --scenes every scene with a recording in the folder is scored.
+    has_real_data = bool(os.environ.get(KINECT_DATA_ENV)) or recordings is not None
+    if recordings is not None:
+        chosen = scenes or [s for s in SCENES if (recordings / s / "meta.json").is_file()]
+    else:
+        chosen = scenes or [s for s in SCENES if has_real_data or s not in COMPOSITED_SCENES]
     unknown = [s for s in chosen if s not in SCENES]
     if unknown:
         raise fail(f"unknown scene(s) {', '.join(unknown)}; known scenes: {', '.join(SCENES)}")
