@@ -210,8 +210,8 @@ MUTANTS = (
     Mutant(
         "distance sign: + r*_k",
         P + "collision.cpp",
-        "const double d = (p - centres->col(k)).norm() - (*radii)[k];\n      if (d < best)",
-        "const double d = (p - centres->col(k)).norm() + (*radii)[k];\n      if (d < best)",
+        "const double d = (p - centres->col(k)).norm() - r_k;",
+        "const double d = (p - centres->col(k)).norm() + r_k;",
     ),
     Mutant(
         "conservative takes the farther pair",
@@ -229,8 +229,8 @@ MUTANTS = (
     Mutant(
         "release without the noise margin",
         P + "surface_rules.cpp",
-        "if (outside > margin && !(union_of_spheres",
-        "if (outside > 0.0f && !(union_of_spheres",
+        "if (outside > margin && !(rules.union_of_spheres",
+        "if (outside > 0.0f && !(rules.union_of_spheres",
     ),
     Mutant(
         "surface obstacle min_points >= to >",
@@ -241,8 +241,8 @@ MUTANTS = (
     Mutant(
         "surface obstacle reach without r*_k",
         P + "surface_rules.cpp",
-        "const float reach = d_obs + static_cast<float>((*spheres.radii)[s]);",
-        "const float reach = d_obs + 0.0f * static_cast<float>((*spheres.radii)[s]);",
+        "d_obs + static_cast<float>(spheres.radius(s,",
+        "d_obs + 0.0f * static_cast<float>(spheres.radius(s,",
     ),
 )
 
@@ -539,12 +539,15 @@ def table(outcomes: list[Outcome], header: str) -> str:
         "|---|---|---|---|---|---|",
     ]
     for o in outcomes:
+        name = o.mutant.name.replace("|", "\\|")  # a table cell
         where = f"`{o.mutant.file.removeprefix('cpp/baxter_guard/')}:{o.line}`"
-        lines.append(f"| {o.mutant.name} | {where} | {o.result} | {killers(o)} | {o.build_s:.0f} | {o.test_s:.0f} |")
+        lines.append(f"| {name} | {where} | {o.result} | {killers(o)} | {o.build_s:.0f} | {o.test_s:.0f} |")
     killed = sum(o.result.startswith("killed") for o in outcomes)
     survived = [o.mutant.name for o in outcomes if o.result == "survived"]
     lines += ["", f"{killed} of {len(outcomes)} killed; survived: {', '.join(survived) or 'none'}.", ""]
-    return "\n".join(lines)
+    lines += ["Every killing test:", ""]
+    lines += [f"- {o.mutant.name}: {', '.join(o.killers) or '-'}" for o in outcomes]
+    return "\n".join(lines) + "\n"
 
 
 def machine() -> str:
@@ -645,7 +648,7 @@ def main(argv: list[str] | None = None) -> int:
             ok, output = build_all(build, args.jobs, args.build_timeout)
             outcome.build_s = time.monotonic() - started
             if not ok:
-                errors = [line for line in output.splitlines() if "error" in line] or output.splitlines()[-1:]
+                errors = [line for line in output.splitlines() if "error:" in line] or output.splitlines()[-1:]
                 outcome.result, outcome.killers = "build failed", [errors[0].strip()[:160]]
             else:
                 install_module(build, pkg)
