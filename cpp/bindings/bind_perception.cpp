@@ -90,7 +90,7 @@ void bindPerception(py::module_& m) {
       .def_readwrite("surface_obstacles", &PipelineConfig::surface_obstacles)
       .def_readwrite("refine_robot", &PipelineConfig::refine_robot)
       .def_readwrite("release_outside_union", &PipelineConfig::release_outside_union)
-      .def_readwrite("unlearned_by_segment", &PipelineConfig::unlearned_by_segment)
+      .def_readwrite("release_unlearned", &PipelineConfig::release_unlearned)
       .def_readwrite("occlusion_prior", &PipelineConfig::occlusion_prior)
       .def_readwrite("directional_radii", &PipelineConfig::directional_radii)
       .def_readwrite("conservative_distance", &PipelineConfig::conservative_distance)

@@ -67,7 +67,6 @@ TEST(SurfaceRules, RobotPointsBeyondTheEnvelopeAndTheNoiseMarginAreReleased) {
   const std::vector<std::int32_t> cluster = {0, 0, 0, 1, 1};
   const std::vector<std::int8_t> superpixels = {kRobot, kOther};
   PointLabels labels;
-  SurfaceBuffers buffers;
   labels.label = {kRobot, kRobot, kRobot, kOther, kOther};
   labels.arms.assign(5, 0);
   labels.robot = {1, 1, 1, 0, 0};
@@ -75,7 +74,7 @@ TEST(SurfaceRules, RobotPointsBeyondTheEnvelopeAndTheNoiseMarginAreReleased) {
   const std::vector<double> radii = {0.045}, envelopes = {0.05};
   const std::vector<std::int32_t> updates = {10};
   const SphereView view{&centres, &radii, &envelopes, &updates, 10};
-  refineRobot(p, cluster, superpixels, view, noise, {true, false, false}, buffers, labels);
+  refineRobot(p, cluster, superpixels, view, noise, {true, false, false}, labels);
   EXPECT_EQ(labels.robot, (std::vector<std::uint8_t>{1, 0, 0, 1, 0}));
   EXPECT_EQ(labels.label[1], kOther);
   EXPECT_EQ(labels.model, (std::vector<std::uint8_t>{1, 0, 0, 0, 0}));  // absorbed points do not grow the model
@@ -84,7 +83,7 @@ TEST(SurfaceRules, RobotPointsBeyondTheEnvelopeAndTheNoiseMarginAreReleased) {
   const SphereView unlearned{&centres, &radii, &envelopes, &young, 10};
   labels.robot = {1, 1, 1, 0, 0};
   labels.label = {kRobot, kRobot, kRobot, kOther, kOther};
-  refineRobot(p, cluster, superpixels, unlearned, noise, {true, false, false}, buffers, labels);
+  refineRobot(p, cluster, superpixels, unlearned, noise, {true, false, false}, labels);
   EXPECT_EQ(labels.robot, (std::vector<std::uint8_t>{1, 1, 1, 0, 0}));
 }
 
@@ -105,56 +104,53 @@ TEST(SurfaceRules, APointInsideAnotherLearnedSphereIsNotReleased) {
   const std::vector<std::int32_t> updates = {10, 10};
   const SphereView view{&centres, &radii, &envelopes, &updates, 10};
   PointLabels labels;
-  SurfaceBuffers buffers;
   auto reset = [&] {
     labels.label = {kRobot, kRobot};
     labels.arms.assign(2, 0);
     labels.robot = {1, 1};
   };
   reset();
-  refineRobot(p, cluster, superpixels, view, noise, {true, true, false}, buffers, labels);
+  refineRobot(p, cluster, superpixels, view, noise, {true, true, false}, labels);
   EXPECT_EQ(labels.robot, (std::vector<std::uint8_t>{1, 0}));
   reset();
-  refineRobot(p, cluster, superpixels, view, noise, {true, false, false}, buffers, labels);
+  refineRobot(p, cluster, superpixels, view, noise, {true, false, false}, labels);
   EXPECT_EQ(labels.robot, (std::vector<std::uint8_t>{0, 0}));  // its nearest sphere alone releases it
 }
 
-TEST(SurfaceRules, ASphereNotLearnedYetReleasesByItsSegmentsLearnedEnvelopes) {
-  // Spheres 0 and 1 on segment 0, sphere 2 on segment 1; only sphere 0 is learned (envelope 0.05 m).
+TEST(SurfaceRules, ASphereNotLearnedYetReleasesBeyondTheModelsLargestLearnedEnvelope) {
+  // Sphere 0 learned with envelope 0.05 m, sphere 1 with 0.08 m; sphere 2 not learned yet.
   const DepthNoise noise;
   const float margin = noise.margin(2.0f);
   RoiPoints p;
-  addPoint(p, 0, 0, 2, 1, 0.05f + margin + 0.001f, 0.10f);  // sphere 1, beyond segment 0's envelope: released
-  addPoint(p, 0, 0, 2, 1, 0.05f + margin - 0.001f, 0.10f);  // within it: robot
-  addPoint(p, 0, 0, 2, 2, 0.30f, 0.10f);                    // sphere 2: beyond the whole model's envelope
-  addPoint(p, 0, 0, 2, 1, 0.30f, 0.10f);                    // not in a robot superpixel: unchanged
-  const std::vector<std::int32_t> cluster = {0, 0, 0, 1};
+  addPoint(p, 0, 0, 2, 2, 0.08f + margin + 0.001f, 0.10f);  // beyond the largest learned envelope: released
+  addPoint(p, 0, 0, 2, 2, 0.08f + margin - 0.001f, 0.10f);  // within it (though beyond sphere 0's): robot
+  addPoint(p, 0, 0, 2, 2, 0.30f, 0.10f);                    // not in a robot superpixel: unchanged
+  const std::vector<std::int32_t> cluster = {0, 0, 1};
   const std::vector<std::int8_t> superpixels = {kRobot, kOther};
   const Eigen::Matrix3Xd centres = Eigen::Matrix3Xd::Zero(3, 3);
-  const std::vector<double> radii = {0.045, 0.0, 0.0}, envelopes = {0.05, 0.0, 0.0};
-  const std::vector<std::int32_t> updates = {10, 0, 0}, segments = {0, 0, 1};
-  const SphereView view{&centres, &radii, &envelopes, &updates, 10, nullptr, &segments};
+  const std::vector<double> radii = {0.045, 0.07, 0.0}, envelopes = {0.05, 0.08, 0.0};
+  const std::vector<std::int32_t> updates = {10, 10, 0};
+  const SphereView view{&centres, &radii, &envelopes, &updates, 10};
   PointLabels labels;
-  SurfaceBuffers buffers;
   auto reset = [&] {
-    labels.label = {kRobot, kRobot, kRobot, kOther};
-    labels.arms.assign(4, 0);
-    labels.robot = {1, 1, 1, 0};
+    labels.label = {kRobot, kRobot, kOther};
+    labels.arms.assign(3, 0);
+    labels.robot = {1, 1, 0};
   };
   reset();
-  refineRobot(p, cluster, superpixels, view, noise, {true, true, true}, buffers, labels);
-  EXPECT_EQ(labels.robot, (std::vector<std::uint8_t>{0, 1, 0, 0}));
+  refineRobot(p, cluster, superpixels, view, noise, {true, true, true}, labels);
+  EXPECT_EQ(labels.robot, (std::vector<std::uint8_t>{0, 1, 0}));
   EXPECT_EQ(labels.label[0], kOther);
-  EXPECT_EQ(labels.model, (std::vector<std::uint8_t>{0, 1, 0, 0}));
+  EXPECT_EQ(labels.model, (std::vector<std::uint8_t>{0, 1, 0}));
   reset();
-  refineRobot(p, cluster, superpixels, view, noise, {true, true, false}, buffers, labels);
-  EXPECT_EQ(labels.robot, (std::vector<std::uint8_t>{1, 1, 1, 0}));  // without the rule: the paper's labels
+  refineRobot(p, cluster, superpixels, view, noise, {true, true, false}, labels);
+  EXPECT_EQ(labels.robot, (std::vector<std::uint8_t>{1, 1, 0}));  // without the rule: the paper's labels
   // Nothing learned at all: nothing to compare with, the paper's labels stand.
   const std::vector<std::int32_t> none = {0, 0, 0};
-  const SphereView young{&centres, &radii, &envelopes, &none, 10, nullptr, &segments};
+  const SphereView young{&centres, &radii, &envelopes, &none, 10};
   reset();
-  refineRobot(p, cluster, superpixels, young, noise, {true, true, true}, buffers, labels);
-  EXPECT_EQ(labels.robot, (std::vector<std::uint8_t>{1, 1, 1, 0}));
+  refineRobot(p, cluster, superpixels, young, noise, {true, true, true}, labels);
+  EXPECT_EQ(labels.robot, (std::vector<std::uint8_t>{1, 1, 0}));
 }
 
 TEST(SurfaceRules, WhatLiesBeyondTheEndEffectorAlongItsApproachAxisIsTheHeldObject) {

@@ -333,10 +333,10 @@ class PipelineConfig:
     occlusion_prior: bool
     refine_robot: bool
     release_outside_union: bool
+    release_unlearned: bool
     seed_spheres: bool
     stages: Stages
     surface_obstacles: bool
-    unlearned_by_segment: bool
     def __init__(self) -> None:
         ...
     @property

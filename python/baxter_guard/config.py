@@ -141,11 +141,11 @@ class SelfIdentificationConfig(_Section):
         description="guard method: a robot superpixel's point is released only when it lies outside every "
         "learned sphere's envelope by the noise margin (the model is the union of its spheres), not only its nearest",
     )
-    unlearned_by_segment: bool = Field(
+    release_unlearned: bool = Field(
         True,
         description="guard method: a robot superpixel's point whose sphere is not learned yet is released when it "
-        "lies outside the largest learned envelope on that sphere's segment (or, if none, of the whole model) by the "
-        "noise margin, so a sphere first seen while a person touches it does not learn the person",
+        "lies outside the largest learned envelope of the whole model by the noise margin, so a sphere first seen "
+        "while a person touches it does not learn the person",
     )
     envelope_quantile: float = Field(
         1.0,

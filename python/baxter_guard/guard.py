@@ -46,7 +46,7 @@ def core_config(config: GuardConfig) -> _core.PipelineConfig:
     c.surface_obstacles = config.obstacles.surface_obstacles
     c.refine_robot = config.self_identification.refine_robot
     c.release_outside_union = config.self_identification.release_outside_union
-    c.unlearned_by_segment = config.self_identification.unlearned_by_segment
+    c.release_unlearned = config.self_identification.release_unlearned
     c.occlusion_prior = config.sphere_model.occlusion_prior
     c.directional_radii = config.sphere_model.directional
     c.conservative_distance = config.collision.conservative

@@ -44,7 +44,7 @@ struct PipelineConfig {
   bool surface_obstacles = true;      // obstacles by their nearest points to the sphere surfaces (eq. 13's measure)
   bool refine_robot = true;           // robot superpixel points outside the learned envelope are released
   bool release_outside_union = true;  // ... only when outside every learned sphere's envelope, not just the nearest's
-  bool unlearned_by_segment = true;   // ... by its segment's learned envelopes while its sphere is not learned
+  bool release_unlearned = true;      // ... by the model's largest learned envelope while its sphere is not learned
   bool occlusion_prior = true;        // spheres never seen take their segment's radius
   bool directional_radii = true;      // r*_k and R*_k per direction bin in the link frame
   bool conservative_distance = true;  // report the nearer of the raw and the filtered pair (eq. 13)

@@ -87,13 +87,12 @@ void Pipeline::process(const std::uint16_t* depth, const Eigen::VectorXd& q, dou
     if (directional) directions_.setSkeleton(skeleton_);
     const SphereView view{&skeleton_.points_camera,       &spheres_.radii(),
                           &spheres_.envelopes(),          &spheres_.updates(),
-                          config_.sphere_learned_updates, directional ? &directions_ : nullptr,
-                          &skeleton_.point_segment};
+                          config_.sphere_learned_updates, directional ? &directions_ : nullptr};
     if (guard) {
       // Robot points against the model learned so far, then the object held beyond the tool and to
       // contact (eq. 9, 11).
-      const RefineRules rules{config_.refine_robot, config_.release_outside_union, config_.unlearned_by_segment};
-      refineRobot(roi_, cluster_, out.superpixel_labels, view, noise_, rules, surface_buffers_, point_labels_);
+      const RefineRules rules{config_.refine_robot, config_.release_outside_union, config_.release_unlearned};
+      refineRobot(roi_, cluster_, out.superpixel_labels, view, noise_, rules, point_labels_);
       if (config_.object_beyond_tool)
         holdBeyondTool(roi_, cluster_, out.superpixel_labels, skeleton_, links_, noise_, config_.object_contact_m,
                        surface_buffers_, point_labels_);

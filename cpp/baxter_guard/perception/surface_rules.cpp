@@ -32,30 +32,20 @@ bool insideAnyEnvelope(const Eigen::Vector3f& p, const SphereView& spheres, floa
 
 void refineRobot(const RoiPoints& points, const std::vector<std::int32_t>& cluster,
                  const std::vector<std::int8_t>& superpixel_labels, const SphereView& spheres, const DepthNoise& noise,
-                 const RefineRules& rules, SurfaceBuffers& buffers, PointLabels& out) {
+                 const RefineRules& rules, PointLabels& out) {
   const std::size_t n = points.size();
   out.model.assign(out.robot.begin(), out.robot.end());
   if (!rules.refine || spheres.updates->empty()) return;
-  std::vector<double>& segment_envelope = buffers.segment_envelope;
-  double model_envelope = 0.0;  // the largest learned envelope of all
-  segment_envelope.clear();
-  const bool by_segment = rules.unlearned_by_segment && spheres.point_segment;
-  if (by_segment) {
-    const std::vector<std::int32_t>& segment = *spheres.point_segment;
-    for (std::size_t s = 0; s < segment.size(); ++s) {
-      const auto g = static_cast<std::size_t>(segment[s]);
-      if (segment_envelope.size() <= g) segment_envelope.resize(g + 1, 0.0);
-      if (!spheres.learned(static_cast<std::int32_t>(s))) continue;
-      segment_envelope[g] = std::max(segment_envelope[g], (*spheres.envelopes)[s]);
-      model_envelope = std::max(model_envelope, (*spheres.envelopes)[s]);
-    }
-  }
+  double model_envelope = 0.0;  // the largest learned envelope of the whole model
+  if (rules.release_unlearned)
+    for (std::size_t s = 0; s < spheres.envelopes->size(); ++s)
+      if (spheres.learned(static_cast<std::int32_t>(s)))
+        model_envelope = std::max(model_envelope, (*spheres.envelopes)[s]);
   for (std::size_t i = 0; i < n; ++i) {
     const std::int32_t k = points.nearest_point[i];
     if (!spheres.learned(k)) {
-      if (!by_segment || superpixel_labels[cluster[i]] != kRobot) continue;
-      const double on_segment = segment_envelope[static_cast<std::size_t>((*spheres.point_segment)[k])];
-      const double prior = on_segment > 0.0 ? on_segment : model_envelope;
+      if (!rules.release_unlearned || superpixel_labels[cluster[i]] != kRobot) continue;
+      const double prior = model_envelope;
       if (prior <= 0.0 || points.nearest_point_distance[i] - prior <= noise.margin(points.z[i])) continue;
       out.robot[i] = out.model[i] = 0;
       out.label[i] = kOther;

@@ -35,7 +35,6 @@ struct SphereView {
   const std::vector<std::int32_t>* updates = nullptr;
   int learned_updates = 0;
   const DirectionalRadii* directions = nullptr;
-  const std::vector<std::int32_t>* point_segment = nullptr;  // the segment of each x_k
   bool learned(std::int32_t k) const { return (*updates)[k] >= learned_updates && (*updates)[k] > 0; }
   /// r*_k towards p (camera frame), and an upper bound of it over all directions.
   double radius(std::int32_t k, const Eigen::Vector3f& p) const {
@@ -53,14 +52,13 @@ struct SurfaceBuffers {
   std::vector<std::int8_t> beyond;                // per point: 1 + the arm whose tool it lies beyond, or 0
   std::array<std::vector<std::int32_t>, 2> near;  // per arm and superpixel: points within d_obs
   Eigen::Matrix3Xf centres;                       // x_k in single precision
-  std::vector<double> segment_envelope;           // per segment: the largest learned R*_k, 0 if none
 };
 
 /// Which of refineRobot's rules apply.
 struct RefineRules {
-  bool refine = true;                // release and absorb against the learned envelopes at all
-  bool union_of_spheres = true;      // release only outside every learned envelope
-  bool unlearned_by_segment = true;  // a sphere not learned yet releases by its segment's envelopes
+  bool refine = true;             // release and absorb against the learned envelopes at all
+  bool union_of_spheres = true;   // release only outside every learned envelope
+  bool release_unlearned = true;  // a sphere not learned yet releases by the model's largest envelope
 };
 
 /// Robot points, before the sphere update (uses the previous frame's model). In a robot superpixel
@@ -71,15 +69,14 @@ struct RefineRules {
 /// label kOther. Outside robot superpixels, a point inside a
 /// learned envelope (|p - x_k*| <= R*_k) is robot. `out.model` marks the points that update the
 /// sphere model: the robot points of robot superpixels only, so an envelope never grows from what
-/// it absorbed. With `unlearned_by_segment`, a robot superpixel's point whose sphere is not learned
-/// yet is released by the largest learned envelope on that sphere's segment, or, when the segment
-/// has none, of the whole model (a sphere first seen while a person touches it would otherwise learn
-/// the person: a link is no thicker where it was hidden than where it was seen, and none is thicker
-/// than the thickest part of the robot seen so far). With `refine` false the paper's labels
-/// stand and `out.model` = `out.robot`.
+/// it absorbed. With `release_unlearned`, a robot superpixel's point whose sphere is not learned
+/// yet is released when it lies beyond the largest learned envelope of the whole model by the noise
+/// margin (a sphere first seen while a person touches it would otherwise learn the person; no link
+/// is thicker than the thickest part of the robot seen so far). With `refine` false the paper's
+/// labels stand and `out.model` = `out.robot`.
 void refineRobot(const RoiPoints& points, const std::vector<std::int32_t>& cluster,
                  const std::vector<std::int8_t>& superpixel_labels, const SphereView& spheres, const DepthNoise& noise,
-                 const RefineRules& rules, SurfaceBuffers& buffers, PointLabels& out);
+                 const RefineRules& rules, PointLabels& out);
 
 /// The object held in the gripper, which a robot superpixel absorbs (it touches the gripper) and
 /// which is within d_TH of the skeleton: nothing of the robot lies beyond its end-effector along

@@ -63,7 +63,7 @@ METHODS: dict[str, tuple[str, dict[str, dict]]] = {
     ),
     "guard-unlearned-kept": (
         "guard, a sphere not learned yet keeps every point of its robot superpixels",
-        {"method": {"name": "guard"}, "self_identification": {"unlearned_by_segment": False}},
+        {"method": {"name": "guard"}, "self_identification": {"release_unlearned": False}},
     ),
     "guard-isotropic": (
         "guard, one radius per sphere (no direction bins)",
