@@ -184,7 +184,7 @@ MUTANTS = (
     ),
     Mutant(
         "radius quantile rank ceil to floor",
-        P + "sphere_model.cpp",
+        P + "quantile.hpp",
         "std::ceil(q * static_cast<double>(n))",
         "std::floor(q * static_cast<double>(n))",
     ),

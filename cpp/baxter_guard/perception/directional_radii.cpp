@@ -1,20 +1,11 @@
 #include "baxter_guard/perception/directional_radii.hpp"
 
+#include "baxter_guard/perception/quantile.hpp"
+
 #include <algorithm>
 #include <cmath>
 
 namespace baxter_guard {
-
-namespace {
-
-/// The ceil(q n)-th smallest of the n values at `first` (reorders them), as the SphereModel's r_k.
-float quantile(std::vector<float>::iterator first, std::int64_t n, double q) {
-  const auto rank = std::clamp<std::int64_t>(static_cast<std::int64_t>(std::ceil(q * static_cast<double>(n))), 1, n);
-  std::nth_element(first, first + (rank - 1), first + n);
-  return first[rank - 1];
-}
-
-}  // namespace
 
 int directionBin(const Eigen::Vector3f& u) {
   const float ax = std::abs(u.x()), ay = std::abs(u.y()), az = std::abs(u.z());

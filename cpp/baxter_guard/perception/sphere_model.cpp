@@ -1,20 +1,11 @@
 #include "baxter_guard/perception/sphere_model.hpp"
 
+#include "baxter_guard/perception/quantile.hpp"
+
 #include <algorithm>
 #include <cmath>
 
 namespace baxter_guard {
-
-namespace {
-
-/// The ceil(q n)-th smallest of the n values at `first` (reorders them).
-float quantile(std::vector<float>::iterator first, std::int64_t n, double q) {
-  const auto rank = std::clamp<std::int64_t>(static_cast<std::int64_t>(std::ceil(q * static_cast<double>(n))), 1, n);
-  std::nth_element(first, first + (rank - 1), first + n);
-  return first[rank - 1];
-}
-
-}  // namespace
 
 SphereModel::SphereModel(double filter_factor, int min_points, double initial_radius_m, double radius_quantile,
                          double envelope_quantile, bool seed_first_update)
