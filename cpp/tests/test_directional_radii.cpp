@@ -53,8 +53,8 @@ TEST(DirectionalRadii, EachDirectionKeepsItsOwnRadius) {
   addPoints(p, {0.1f, 1, 0.1f}, 0.10f, 30);
   const std::vector<std::uint8_t> robot(p.size(), 1);
   DirectionalRadii model(0.0, 20, 1.0, true, 1);
-  const Skeleton skeleton = oneSphere(Eigen::Matrix3d::Identity());
-  model.update(p, robot, skeleton);
+  model.setSkeleton(oneSphere(Eigen::Matrix3d::Identity()));
+  model.update(p, robot);
   EXPECT_NEAR(model.radius(0, {1, 0.2f, 0.2f}, 0.5), 0.05, 1e-6);
   EXPECT_NEAR(model.radius(0, {0.2f, 1, 0.2f}, 0.5), 0.10, 1e-6);
   EXPECT_EQ(model.radius(0, {-1, 0.2f, 0.2f}, 0.5), 0.5) << "a bin never seen falls back to the sphere's radius";
@@ -66,7 +66,8 @@ TEST(DirectionalRadii, BinsTurnWithTheLink) {
   addPoints(p, {1, 0.1f, 0.1f}, 0.05f, 30);  // the thin side, seen while the link frame is the camera's
   const std::vector<std::uint8_t> robot(p.size(), 1);
   DirectionalRadii model(0.0, 20, 1.0, true, 1);
-  model.update(p, robot, oneSphere(Eigen::Matrix3d::Identity()));
+  model.setSkeleton(oneSphere(Eigen::Matrix3d::Identity()));
+  model.update(p, robot);
   // The link turns 90 degrees about z: its thin side now faces the camera's +y.
   model.setSkeleton(oneSphere(Eigen::AngleAxisd(M_PI / 2, Eigen::Vector3d::UnitZ()).toRotationMatrix()));
   EXPECT_NEAR(model.radius(0, {-0.1f, 1, 0.1f}, 0.5), 0.05, 1e-6);
@@ -80,11 +81,12 @@ TEST(DirectionalRadii, FilteredLearnedAndReset) {
   const std::vector<std::uint8_t> robot(p.size(), 1);
   DirectionalRadii model(0.9, 20, 1.0, true, 3);
   const Skeleton skeleton = oneSphere(Eigen::Matrix3d::Identity());
-  model.update(p, robot, skeleton);
-  model.update(p, robot, skeleton);
+  model.setSkeleton(skeleton);
+  model.update(p, robot);
+  model.update(p, robot);
   EXPECT_EQ(model.radius(0, {1, 0.1f, 0.1f}, 0.5), 0.5) << "2 updates: not learned yet";
   p.nearest_point_distance.assign(30, 0.06f), p.nearest_point_distance.resize(40, 0.20f);
-  model.update(p, robot, skeleton);
+  model.update(p, robot);
   // Seeded by the first update (0.05), then eq. 10 with k_fr = 0.9: 0.05, then 0.9 * 0.05 + 0.1 * 0.06.
   EXPECT_NEAR(model.radius(0, {1, 0.1f, 0.1f}, 0.5), 0.9 * 0.05 + 0.1 * 0.06, 1e-6);
   EXPECT_EQ(model.radius(0, {-1, 0.1f, 0.1f}, 0.5), 0.5);

@@ -48,19 +48,25 @@ double RobotSurface::distance(const Eigen::Vector3d& p, Eigen::Vector3d& surface
   double surface_radius = 0.0, best = std::numeric_limits<double>::infinity();
   if (centres && free_space) {
     // The nearest few spheres by |p - x_k| - r*_k, each carved by free space; the least carved distance.
-    std::array<std::pair<double, std::int32_t>, kCarvedCandidates> nearest;
-    nearest.fill({std::numeric_limits<double>::infinity(), -1});
+    struct Candidate {
+      double distance;
+      std::int32_t sphere;
+      double radius;  // r*_k towards p
+    };
+    std::array<Candidate, kCarvedCandidates> nearest;
+    nearest.fill({std::numeric_limits<double>::infinity(), -1, 0.0});
     for (const std::int32_t k : *spheres) {
-      const double d = (p - centres->col(k)).norm() - radius(k, p);
-      if (d >= nearest.back().first) continue;
+      const double r_k = radius(k, p);
+      const double d = (p - centres->col(k)).norm() - r_k;
+      if (d >= nearest.back().distance) continue;
       std::size_t slot = nearest.size() - 1;
-      while (slot > 0 && nearest[slot - 1].first > d) nearest[slot] = nearest[slot - 1], --slot;
-      nearest[slot] = {d, k};
+      while (slot > 0 && nearest[slot - 1].distance > d) nearest[slot] = nearest[slot - 1], --slot;
+      nearest[slot] = {d, k, r_k};
     }
-    for (const auto& [d, k] : nearest) {
+    for (const auto& [d, k, r_k] : nearest) {
       if (k < 0 || d >= best) continue;  // carving only lengthens a distance
       Eigen::Vector3d carved_surface;
-      const double carved = free_space->carvedDistance(p, centres->col(k), radius(k, p), carved_surface);
+      const double carved = free_space->carvedDistance(p, centres->col(k), r_k, carved_surface);
       if (carved < best) best = carved, sphere = k, surface = carved_surface;
     }
     return best;

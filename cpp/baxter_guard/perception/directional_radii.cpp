@@ -46,10 +46,8 @@ double DirectionalRadii::radius(std::int32_t k, const Eigen::Vector3f& p_camera,
   return learned(g) ? radii_[g] : fallback;
 }
 
-void DirectionalRadii::update(const RoiPoints& points, const std::vector<std::uint8_t>& is_robot,
-                              const Skeleton& skeleton) {
-  setSkeleton(skeleton);
-  const auto spheres = static_cast<std::size_t>(skeleton.points_camera.cols());
+void DirectionalRadii::update(const RoiPoints& points, const std::vector<std::uint8_t>& is_robot) {
+  const auto spheres = static_cast<std::size_t>(centres_.cols());
   const std::size_t groups = spheres * kDirectionBins;
   if (radii_.size() != groups) {
     radii_.assign(groups, 0.0);

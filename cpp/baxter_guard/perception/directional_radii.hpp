@@ -32,8 +32,9 @@ class DirectionalRadii {
                    int learned_updates);
 
   /// One update with the points that update the sphere model (is_robot[i] != 0), each in the bin of
-  /// its nearest x_k, in the frame of that x_k's segment this frame. A change of sphere count resets.
-  void update(const RoiPoints& points, const std::vector<std::uint8_t>& is_robot, const Skeleton& skeleton);
+  /// its nearest x_k, in the frame of that x_k's segment, for the skeleton of the last setSkeleton().
+  /// A change of sphere count resets.
+  void update(const RoiPoints& points, const std::vector<std::uint8_t>& is_robot);
   /// Forgets every bin: until the next update every query falls back to the sphere's own radius.
   void reset() { radii_.clear(), updates_.clear(), max_radius_.clear(); }
 

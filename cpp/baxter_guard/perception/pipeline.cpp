@@ -101,7 +101,7 @@ void Pipeline::process(const std::uint16_t* depth, const Eigen::VectorXd& q, dou
                              out.superpixel_labels, surface_buffers_, point_labels_);
     }
     spheres_.update(roi_, point_labels_.model, sphere_count);
-    if (directional) directions_.update(roi_, point_labels_.model, skeleton_);
+    if (directional) directions_.update(roi_, point_labels_.model);  // the skeleton set above
     if (guard && config_.occlusion_prior) spheres_.applyOcclusionPrior(skeleton_.point_segment);
     if (guard && config_.surface_obstacles)
       surfaceObstacles(roi_, cluster_, view, links_, config_.obstacle_radius_m, config_.obstacle_min_points,
