@@ -67,6 +67,24 @@ def test_axial_noise_statistics_on_a_wall(quantise, tolerance):
     assert abs(residual.mean()) < 5e-4
 
 
+def test_truth_is_the_surface_each_reading_measured():
+    """A 20×20×10 cm box 1 m in front of a wall at 2 m, lateral noise on: at the box's outline
+    the jittered ray of some pixels reaches the wall. The hits returned (the truth) are those of
+    the jittered rays, so every reading lies within the axial noise of its true point and its
+    true body, and outline pixels whose reading is the wall are the wall's in the truth."""
+    box = trimesh.creation.box(extents=[0.2, 0.2, 0.1]).apply_translation([0.0, 0.0, 1.0])
+    model = KinectModel(noise=True, quantise=False, shadows=False, holes=False)
+    depth, truth = render(model, [wall(2.0), Body("box", LABEL_OBJECT, box)])
+    assert (depth > 0).all()
+    residual_m = np.abs(depth / 1000.0 - truth.depth_m)
+    assert residual_m.max() < 6 * predicted_sigma_m(2.0, np.array([0.0]), False) + 0.0005
+    centres = PreparedScene([wall(2.0), Body("box", LABEL_OBJECT, box)], np.eye(4)).cast(KINECT)
+    flipped = truth.body != centres.body  # outline pixels whose reading is the other body
+    assert 50 < flipped.sum() < 0.2 * (centres.body == 1).sum()
+    far_reading = depth[flipped & (centres.body == 1)] / 1000.0
+    assert (far_reading > 1.9).all()  # the box at the pixel centre, the wall in the reading and the truth
+
+
 def test_quantised_depths_lie_on_the_disparity_lattice():
     depth, _ = render(KinectModel(noise=True, quantise=True, shadows=False, holes=False), [wall(3.0)])
     values = np.unique(depth[depth > 0])

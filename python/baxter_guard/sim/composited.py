@@ -72,9 +72,9 @@ def background_layer(depth_mm: np.ndarray) -> Layer:
 
 
 def robot_layer(depth_mm: np.ndarray, hit_depth_m: np.ndarray) -> Layer:
-    """The robot through the Kinect model: its surface is the noise-free hit, or the reading
-    where only the jittered ray met the robot (its outline)."""
-    surface = np.where(np.isfinite(hit_depth_m), hit_depth_m, np.where(depth_mm > 0, depth_mm / 1000.0, np.inf))
+    """The robot through the Kinect model: its surface is the noise-free hit of the ray each
+    reading came from (KinectModel.render), also where the reading is a hole or a shadow."""
+    surface = np.where(np.isfinite(hit_depth_m), hit_depth_m, np.inf)
     return Layer(surface, depth_mm, LABEL_ROBOT)
 
 

@@ -87,13 +87,18 @@ class KinectModel:
     def render(
         self, scene: PreparedScene, camera: CameraConfig, rng: np.random.Generator
     ) -> tuple[np.ndarray, DepthHits]:
-        """(depth image (H, W) uint16, noise-free hits through the pixel centres)."""
-        truth = scene.cast(camera)
+        """(depth image (H, W) uint16, the noise-free hit of the ray each pixel's reading came
+        from). With lateral noise that ray is the pixel centre's jittered by σ_L; the hit is
+        where it meets the surface, before the axial noise and the quantisation. Ground truth is
+        taken from these hits, so a pixel's true label and point are those of the surface its
+        reading measured: at a silhouette whose jittered ray reached the body behind, the truth
+        is that body, not the one through the pixel centre."""
+        centres = scene.cast(camera)
         limit = np.deg2rad(self.grazing_limit_deg)
-        measured = truth
+        measured = centres
         if self.noise:
             # The angular terms diverge at 90°: beyond the grazing limit they are held at it.
-            theta = np.minimum(np.nan_to_num(truth.incidence_rad, nan=0.0), limit)
+            theta = np.minimum(np.nan_to_num(centres.incidence_rad, nan=0.0), limit)
             offsets = rng.standard_normal((camera.height, camera.width, 2)) * lateral_sigma_px(theta)[..., None]
             measured = scene.cast(camera, offsets)
 
@@ -117,7 +122,7 @@ class KinectModel:
 
         units = np.rint(np.where(valid, z, 0.0) / camera.depth_unit_m)
         depth = np.where(valid & (units <= np.iinfo(np.uint16).max), units, 0).astype(np.uint16)
-        return depth, truth
+        return depth, measured
 
     def _lit(self, scene: PreparedScene, points_camera: np.ndarray) -> np.ndarray:
         """Whether the projector at (+b, 0, 0) reaches each point before anything else."""
