@@ -14,43 +14,14 @@ import pytest
 
 from baxter_guard import _core, config
 from baxter_guard.config import ConfigError, GuardConfig, config_from_dict
-from baxter_guard.guard import core_config, core_intrinsics
+from baxter_guard.guard import INTRINSICS_FIELDS, PIPELINE_FIELDS, core_config, core_intrinsics
 
-# Python key -> (C++ struct, C++ field) of every number the core takes; guard.core_config and
-# guard.core_intrinsics copy one onto the other (test_the_map_is_the_one_the_guard_uses).
+SWITCHES = {name for name in dir(_core.PipelineConfig()) if type(getattr(_core.PipelineConfig(), name)) is bool}
+
+# Python key -> (C++ struct, C++ field) of every number the core takes, from the guard's own map.
 CORE_FIELDS = {
-    "camera.width": ("Intrinsics", "width"),
-    "camera.height": ("Intrinsics", "height"),
-    "camera.fx": ("Intrinsics", "fx"),
-    "camera.fy": ("Intrinsics", "fy"),
-    "camera.cx": ("Intrinsics", "cx"),
-    "camera.cy": ("Intrinsics", "cy"),
-    "camera.depth_unit_m": ("Intrinsics", "depth_unit_m"),
-    "camera.min_depth_m": ("Intrinsics", "min_depth_m"),
-    "camera.max_depth_m": ("Intrinsics", "max_depth_m"),
-    "roi.radius_m": ("PipelineConfig", "roi_radius_m"),
-    "superpixels.count": ("PipelineConfig", "superpixels"),
-    "superpixels.max_iterations": ("PipelineConfig", "kmeans_max_iterations"),
-    "superpixels.seed_iterations": ("PipelineConfig", "kmeans_seed_iterations"),
-    "superpixels.tolerance_m": ("PipelineConfig", "kmeans_tolerance_m"),
-    "self_identification.robot_threshold_m": ("PipelineConfig", "robot_threshold_m"),
-    "self_identification.envelope_quantile": ("PipelineConfig", "envelope_quantile"),
-    "self_identification.learned_after_updates": ("PipelineConfig", "sphere_learned_updates"),
-    "sphere_model.filter_factor": ("PipelineConfig", "sphere_filter"),
-    "sphere_model.min_points": ("PipelineConfig", "sphere_min_points"),
-    "sphere_model.initial_radius_m": ("PipelineConfig", "sphere_initial_radius_m"),
-    "sphere_model.radius_quantile": ("PipelineConfig", "sphere_radius_quantile"),
-    "sensor_noise.sigma_a_m": ("PipelineConfig", "noise_sigma_a_m"),
-    "sensor_noise.sigma_b_per_m": ("PipelineConfig", "noise_sigma_b_per_m"),
-    "sensor_noise.margin_sigmas": ("PipelineConfig", "margin_sigmas"),
-    "sensor_noise.margin_min_m": ("PipelineConfig", "margin_min_m"),
-    "obstacles.object_radius_m": ("PipelineConfig", "object_radius_m"),
-    "obstacles.obstacle_radius_m": ("PipelineConfig", "obstacle_radius_m"),
-    "obstacles.min_points": ("PipelineConfig", "obstacle_min_points"),
-    "obstacles.object_contact_m": ("PipelineConfig", "object_contact_m"),
-    "collision.filter_factor": ("PipelineConfig", "collision_filter"),
-    "collision.jump_reset_m": ("PipelineConfig", "jump_reset_m"),
-    "method.previous_radius_m": ("PipelineConfig", "previous_radius_m"),
+    **{key: ("Intrinsics", field) for key, field in INTRINSICS_FIELDS.items()},
+    **{key: ("PipelineConfig", field) for key, field in PIPELINE_FIELDS.items() if field not in SWITCHES},
 }
 
 # Values set beside a key at its bound so that no rule between values refuses it:
@@ -155,21 +126,27 @@ def test_the_map_is_the_one_the_guard_uses():
 
 
 def test_every_boolean_switch_is_copied_and_accepted_either_way(test_robot):
-    switches = [name for name in dir(_core.PipelineConfig()) if type(getattr(_core.PipelineConfig(), name)) is bool]
-    assert len(switches) >= 9
-    for name in switches:
+    assert len(SWITCHES) >= 9
+    for name in SWITCHES:
         for value in (True, False):
             structs = core_structs(GuardConfig())
             setattr(structs["PipelineConfig"], name, value)
             construct(test_robot, structs)
-    # The Python switches reach the core: switching all of them off leaves none of the core's on.
-    off = {}
-    for section, section_field in GuardConfig.model_fields.items():
-        for key, field in type(section_field.default).model_fields.items():
-            if field.annotation is bool:
-                off[f"{section}.{key}"] = False
-    c = core_config(config_from_dict(nested(off)))
-    assert not any(getattr(c, name) for name in switches)
+    # Every Python switch is mapped to a C++ one, and flipping it flips that one and no other.
+    python_switches = {
+        f"{section}.{key}"
+        for section, section_field in GuardConfig.model_fields.items()
+        for key, field in type(section_field.default).model_fields.items()
+        if field.annotation is bool
+    }
+    mapped = {key: field for key, field in PIPELINE_FIELDS.items() if field in SWITCHES}
+    assert set(mapped) == python_switches and set(mapped.values()) == SWITCHES
+    default = core_config(GuardConfig())
+    for key, field in mapped.items():
+        section, name = key.split(".")
+        flipped = core_config(config_from_dict({section: {name: not getattr(getattr(GuardConfig(), section), name)}}))
+        changed = {f for f in SWITCHES if getattr(flipped, f) != getattr(default, f)}
+        assert changed == {field}, key
 
 
 @pytest.mark.parametrize("key", sorted(CORE_FIELDS))

@@ -13,56 +13,74 @@ from .config import CameraConfig, GuardConfig
 from .result import ARMS, ArmResult, FrameResult
 from .robot import Robot, load_robot
 
+# The one map from the configuration's keys to the C++ structs' fields; core_intrinsics and
+# core_config copy along it, and tests/test_config_limits.py checks that it covers every field of
+# both structs and that the bounds on each side agree.
+INTRINSICS_FIELDS = {
+    f"camera.{name}": name
+    for name in ("width", "height", "fx", "fy", "cx", "cy", "depth_unit_m", "min_depth_m", "max_depth_m")
+}
+PIPELINE_FIELDS = {
+    "roi.radius_m": "roi_radius_m",
+    "superpixels.count": "superpixels",
+    "superpixels.max_iterations": "kmeans_max_iterations",
+    "superpixels.seed_iterations": "kmeans_seed_iterations",
+    "superpixels.tolerance_m": "kmeans_tolerance_m",
+    "self_identification.robot_threshold_m": "robot_threshold_m",
+    "self_identification.refine_robot": "refine_robot",
+    "self_identification.release_outside_union": "release_outside_union",
+    "self_identification.release_unlearned": "release_unlearned",
+    "self_identification.envelope_quantile": "envelope_quantile",
+    "self_identification.learned_after_updates": "sphere_learned_updates",
+    "sensor_noise.sigma_a_m": "noise_sigma_a_m",
+    "sensor_noise.sigma_b_per_m": "noise_sigma_b_per_m",
+    "sensor_noise.margin_sigmas": "margin_sigmas",
+    "sensor_noise.margin_min_m": "margin_min_m",
+    "sphere_model.filter_factor": "sphere_filter",
+    "sphere_model.min_points": "sphere_min_points",
+    "sphere_model.initial_radius_m": "sphere_initial_radius_m",
+    "sphere_model.radius_quantile": "sphere_radius_quantile",
+    "sphere_model.seed_first_update": "seed_spheres",
+    "sphere_model.occlusion_prior": "occlusion_prior",
+    "sphere_model.directional": "directional_radii",
+    "obstacles.object_radius_m": "object_radius_m",
+    "obstacles.obstacle_radius_m": "obstacle_radius_m",
+    "obstacles.surface_obstacles": "surface_obstacles",
+    "obstacles.min_points": "obstacle_min_points",
+    "obstacles.object_contact": "contact_object",
+    "obstacles.object_beyond_tool": "object_beyond_tool",
+    "obstacles.object_contact_m": "object_contact_m",
+    "collision.filter_factor": "collision_filter",
+    "collision.conservative": "conservative_distance",
+    "collision.jump_reset_m": "jump_reset_m",
+    "collision.carve_free_space": "carve_free_space",
+    "method.previous_radius_m": "previous_radius_m",
+}
+CORE_METHODS = {"guard": _core.Method.GUARD, "proposed": _core.Method.PROPOSED, "previous": _core.Method.PREVIOUS}
+CORE_STAGES = {"core": _core.Stages.CORE, "pcl_primitives": _core.Stages.PCL_PRIMITIVES}
+
+
+def config_value(config: GuardConfig, key: str):
+    """The value of `section.name` in a GuardConfig."""
+    section, name = key.split(".")
+    return getattr(getattr(config, section), name)
+
 
 def core_intrinsics(camera: CameraConfig) -> _core.Intrinsics:
     """The C++ intrinsics struct of a CameraConfig (eq. 1)."""
     intrinsics = _core.Intrinsics()
-    for name in ("width", "height", "fx", "fy", "cx", "cy", "depth_unit_m", "min_depth_m", "max_depth_m"):
-        setattr(intrinsics, name, getattr(camera, name))
+    for key, field in INTRINSICS_FIELDS.items():
+        setattr(intrinsics, field, getattr(camera, key.split(".")[1]))
     return intrinsics
 
 
 def core_config(config: GuardConfig) -> _core.PipelineConfig:
     """The C++ pipeline parameters of a GuardConfig (docs/design.md)."""
     c = _core.PipelineConfig()
-    c.method = {"guard": _core.Method.GUARD, "proposed": _core.Method.PROPOSED, "previous": _core.Method.PREVIOUS}[
-        config.method.name
-    ]
-    c.stages = _core.Stages.CORE if config.method.stages == "core" else _core.Stages.PCL_PRIMITIVES
-    c.roi_radius_m = config.roi.radius_m
-    c.superpixels = config.superpixels.count
-    c.kmeans_max_iterations = config.superpixels.max_iterations
-    c.kmeans_seed_iterations = config.superpixels.seed_iterations
-    c.kmeans_tolerance_m = config.superpixels.tolerance_m
-    c.robot_threshold_m = config.self_identification.robot_threshold_m
-    c.sphere_filter = config.sphere_model.filter_factor
-    c.sphere_min_points = config.sphere_model.min_points
-    c.sphere_initial_radius_m = config.sphere_model.initial_radius_m
-    c.sphere_radius_quantile = config.sphere_model.radius_quantile
-    c.object_radius_m = config.obstacles.object_radius_m
-    c.obstacle_radius_m = config.obstacles.obstacle_radius_m
-    c.collision_filter = config.collision.filter_factor
-    c.previous_radius_m = config.method.previous_radius_m
-    c.surface_obstacles = config.obstacles.surface_obstacles
-    c.refine_robot = config.self_identification.refine_robot
-    c.release_outside_union = config.self_identification.release_outside_union
-    c.release_unlearned = config.self_identification.release_unlearned
-    c.occlusion_prior = config.sphere_model.occlusion_prior
-    c.directional_radii = config.sphere_model.directional
-    c.conservative_distance = config.collision.conservative
-    c.contact_object = config.obstacles.object_contact
-    c.object_beyond_tool = config.obstacles.object_beyond_tool
-    c.envelope_quantile = config.self_identification.envelope_quantile
-    c.seed_spheres = config.sphere_model.seed_first_update
-    c.jump_reset_m = config.collision.jump_reset_m
-    c.carve_free_space = config.collision.carve_free_space
-    c.sphere_learned_updates = config.self_identification.learned_after_updates
-    c.obstacle_min_points = config.obstacles.min_points
-    c.object_contact_m = config.obstacles.object_contact_m
-    c.noise_sigma_a_m = config.sensor_noise.sigma_a_m
-    c.noise_sigma_b_per_m = config.sensor_noise.sigma_b_per_m
-    c.margin_sigmas = config.sensor_noise.margin_sigmas
-    c.margin_min_m = config.sensor_noise.margin_min_m
+    c.method = CORE_METHODS[config.method.name]
+    c.stages = CORE_STAGES[config.method.stages]
+    for key, field in PIPELINE_FIELDS.items():
+        setattr(c, field, config_value(config, key))
     return c
 
 
