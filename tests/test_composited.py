@@ -15,7 +15,7 @@ from scipy.spatial import cKDTree
 from baxter_guard.config import CameraConfig
 from baxter_guard.result import LABEL_NONE, LABEL_OBSTACLE, LABEL_OTHER, LABEL_ROBOT
 from baxter_guard.sim import real_depth
-from baxter_guard.sim.composited import background_layer, composite, people_layer, ping_pong, robot_layer, to_base
+from baxter_guard.sim.composited import background_layer, composite, people_layer, ping_pong, robot_layer
 from baxter_guard.sim.kinect import KinectModel
 from baxter_guard.sim.raycast import PreparedScene
 from baxter_guard.sim.scenes import build_scene
@@ -26,6 +26,11 @@ DEFAULT_DATA = Path(__file__).resolve().parents[2] / "shared" / "fixtures" / "ki
 CAMERA = CameraConfig()
 # Burrus's Kinect v1 calibration, which the project's raw model states: 1/z = a − b·raw (1/m).
 A_PER_M, B_PER_M = 3.3309495161, 0.0030711016
+
+
+def to_base(points_camera: np.ndarray, T_camera_base: np.ndarray) -> np.ndarray:
+    R, t = T_camera_base[:3, :3], T_camera_base[:3, 3]
+    return (points_camera - t) @ R  # R^T (p − t), row-wise
 
 
 @pytest.fixture(scope="module")

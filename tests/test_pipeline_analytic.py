@@ -131,3 +131,30 @@ def test_pcl_primitive_roi_is_eq6_with_the_nearest_interpolation_point(test_robo
     d = np.min([np.linalg.norm(p - x, axis=1) for x in skeleton.points_camera], axis=0)
     assert abs(result.roi_points - int((d < 0.4).sum())) <= 3  # float32 vs float64 at the boundary
     assert result.roi_points > 5000
+
+
+@pytest.mark.parametrize("method", ["guard", "previous"])
+def test_the_pair_names_the_movable_link_nearest_the_robot_point(fine_robot, fine_config, method):
+    """`segment` of an arm's pair is the arm's movable skeleton segment nearest p_robot (by an
+    independent projection on every segment), and arm_obstacle gives the pair in the base frame
+    attached to that segment's link."""
+    from baxter_guard.camera import invert_transform
+    from baxter_guard.control.arms import arm_obstacle
+    from baxter_guard.evaluation.methods import method_config
+
+    config = method_config(fine_config, method)
+    scene, skeleton, image = rendered(fine_robot, config.camera, gap_m=0.10)
+    left = run(fine_robot, config, image.depth, 30).arms["left"]
+    assert left.distance is not None
+    movable = np.flatnonzero((skeleton.segment_arm == 1) & skeleton.segment_movable)
+    a, b = skeleton.segment_start_camera[movable], skeleton.segment_end_camera[movable]
+    t = np.clip(np.einsum("sj,sj->s", left.p_robot_camera - a, b - a) / np.einsum("sj,sj->s", b - a, b - a), 0, 1)
+    gaps = np.linalg.norm(left.p_robot_camera - (a + t[:, None] * (b - a)), axis=1)
+    assert left.segment == movable[np.argmin(gaps)]
+    result = run(fine_robot, config, image.depth, 30)
+    T_base_camera = invert_transform(T_CAMERA_BASE)
+    obstacle = arm_obstacle(fine_robot, result, "left", T_base_camera)
+    p = result.arms["left"].p_obstacle_camera
+    assert obstacle.p_obstacle_base == pytest.approx(T_base_camera[:3, :3] @ p + T_base_camera[:3, 3])
+    assert obstacle.link == fine_robot.skeleton.segment_start_frames[result.arms["left"].segment]
+    assert arm_obstacle(fine_robot, result, "right", T_base_camera) is None

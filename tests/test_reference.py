@@ -293,7 +293,7 @@ def left_spheres(robot) -> np.ndarray:
 
 
 def test_skeleton_of_the_scene(test_robot):
-    frame = test_robot.skeleton.compute(q0(test_robot))
+    frame = test_robot.skeleton.compute(q0(test_robot), np.eye(4))
     np.testing.assert_allclose(frame.points_camera[X24], ROBOT, atol=1e-12)
     assert frame.segment_arm[frame.point_segment[X24]] == 1 and frame.point_movable[X24]
 

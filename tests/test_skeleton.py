@@ -37,7 +37,7 @@ def test_baxter_points_are_within_spacing_and_on_their_segments(baxter, spacing)
 
 
 def test_baxter_segments_are_tagged_by_arm_and_movable_link(baxter):
-    frame = baxter.skeleton.compute(baxter_ready(baxter.joint_names))
+    frame = baxter.skeleton.compute(baxter_ready(baxter.joint_names), np.eye(4))
     names = frame.segment_names
     by_name = {n: i for i, n in enumerate(names)}
     elbow = by_name["left_arm: left_upper_elbow -> left_lower_elbow"]
@@ -49,7 +49,10 @@ def test_baxter_segments_are_tagged_by_arm_and_movable_link(baxter):
     q = baxter_ready(baxter.joint_names)
     q2 = q.copy()
     q2[baxter.joint_names.index("left_s0")] += 0.3
-    moved = np.linalg.norm(baxter.skeleton.compute(q2).segment_end_camera - frame.segment_end_camera, axis=1) > 1e-9
+    moved = (
+        np.linalg.norm(baxter.skeleton.compute(q2, np.eye(4)).segment_end_camera - frame.segment_end_camera, axis=1)
+        > 1e-9
+    )
     left_movable = (frame.segment_arm == 1) & frame.segment_movable
     assert np.array_equal(moved, left_movable)
     # End-effectors are the gripper frames (eq. 11).
@@ -60,7 +63,7 @@ def test_baxter_segments_are_tagged_by_arm_and_movable_link(baxter):
 def test_camera_frame_is_T_camera_base_applied(baxter):
     q = baxter_ready(baxter.joint_names)
     T = default_T_camera_base()
-    base = baxter.skeleton.compute(q)
+    base = baxter.skeleton.compute(q, np.eye(4))  # the camera frame on the base frame
     camera = baxter.skeleton.compute(q, T)
     np.testing.assert_allclose(camera.points_camera, base.points_camera @ T[:3, :3].T + T[:3, 3], atol=1e-12)
     # The default camera sees the whole robot in front of it.
@@ -68,7 +71,7 @@ def test_camera_frame_is_T_camera_base_applied(baxter):
 
 
 def test_test_robot_point_count_is_exact(test_robot):
-    frame = test_robot.skeleton.compute(np.zeros(6))
+    frame = test_robot.skeleton.compute(np.zeros(6), np.eye(4))
     # Segment lengths 0.5 | 0.2 0.3 0.3 0.2 | 0.3 0.3 0.2 m at 5 cm, plus each chain's end point.
     assert len(frame.points_camera) == (10 + 1) + (4 + 6 + 6 + 4 + 1) + (6 + 6 + 4 + 1)
     assert frame.segment_movable.tolist() == [False, False, True, True, True, True, True, True]

@@ -120,6 +120,7 @@ void bindPerception(py::module_& m) {
       .def_property_readonly("p_obstacle_raw",
                              [](const ArmCollision& a) { return optionalVector(a.valid, a.p_obstacle_raw); })
       .def_readonly("sphere", &ArmCollision::sphere)
+      .def_readonly("segment", &ArmCollision::segment)
       .def_readonly("obstacle_points", &ArmCollision::obstacle_points)
       .def_readonly("closing_speed_mps", &ArmCollision::closing_speed_mps);
 

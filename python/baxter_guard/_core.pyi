@@ -503,6 +503,9 @@ class ArmCollision:
     def p_robot_raw(self) -> typing.Any:
         ...
     @property
+    def segment(self) -> int:
+        ...
+    @property
     def sphere(self) -> int:
         ...
     @property

@@ -36,6 +36,11 @@ def invert_transform(T: np.ndarray) -> np.ndarray:
     return inv
 
 
+def transform_points(T_b_a: np.ndarray, points_a: np.ndarray) -> np.ndarray:
+    """Points (N, 3) or one point (3,) in frame a, expressed in frame b: R p + t, row-wise."""
+    return np.asarray(points_a, dtype=np.float64) @ T_b_a[:3, :3].T + T_b_a[:3, 3]
+
+
 def default_T_camera_base() -> np.ndarray:
     """The simulator's eye-to-hand Kinect: 2.3 m in front of Baxter's torso, 1.5 m high over the
     pedestal's floor (base z = 0 is the torso joint, ~0.93 m above the floor), looking at the

@@ -95,6 +95,7 @@ def _arm(core_arm) -> ArmResult:
         p_robot_raw_camera=core_arm.p_robot_raw,
         p_obstacle_raw_camera=core_arm.p_obstacle_raw,
         sphere=core_arm.sphere if core_arm.sphere >= 0 else None,
+        segment=core_arm.segment,
         obstacle_points=core_arm.obstacle_points,
         closing_speed_mps=core_arm.closing_speed_mps,
     )

@@ -155,10 +155,10 @@ class SkeletonModel:
         points of a chain): the segment's points move with that link."""
         return self._segment_start_frames
 
-    def compute(self, q: np.ndarray, T_camera_base: np.ndarray | None = None) -> SkeletonFrame:
-        """The skeleton for joint vector q (joint_names order), in the camera frame (eq. 3);
-        T_camera_base None gives it in the base frame."""
-        T = np.eye(4) if T_camera_base is None else np.ascontiguousarray(T_camera_base, dtype=np.float64)
+    def compute(self, q: np.ndarray, T_camera_base: np.ndarray) -> SkeletonFrame:
+        """The skeleton for joint vector q (joint_names order) in the camera frame (eq. 3) of
+        T_camera_base (an identity puts the camera frame on the base frame)."""
+        T = np.ascontiguousarray(T_camera_base, dtype=np.float64)
         s = self._model.compute(self.kinematics.core, np.ascontiguousarray(q, dtype=np.float64), T)
         return SkeletonFrame(
             segment_names=self.segment_names,

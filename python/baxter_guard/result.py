@@ -33,6 +33,7 @@ class ArmResult:
     p_robot_raw_camera: np.ndarray | None = None
     p_obstacle_raw_camera: np.ndarray | None = None
     sphere: int | None = None  # index of the sphere (x_k) of the filtered pair
+    segment: int | None = None  # the arm's movable skeleton segment nearest p_robot (the link the pair acts on)
     obstacle_points: int = 0
     closing_speed_mps: float | None = None  # how fast `distance` shrinks, m/s (filtered; > 0 approaching)
 

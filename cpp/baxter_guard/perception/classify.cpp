@@ -50,6 +50,17 @@ float distanceToSegments(const std::vector<SegmentF>& segments, const std::vecto
   return std::sqrt(best2);
 }
 
+std::int32_t nearestSegment(const std::vector<SegmentF>& segments, const std::vector<std::int32_t>& segment_ids,
+                            const Eigen::Vector3f& p) {
+  std::int32_t nearest = -1;
+  float best2 = std::numeric_limits<float>::infinity();
+  for (const std::int32_t id : segment_ids) {
+    const float d2 = segmentDistance2(segments[id], p.x(), p.y(), p.z());
+    if (d2 < best2) best2 = d2, nearest = id;
+  }
+  return nearest;
+}
+
 void classifySuperpixels(const RoiPoints& points, const std::vector<std::int32_t>& cluster,
                          const std::vector<float>& means, const std::vector<std::int64_t>& sizes,
                          const std::vector<SegmentF>& segments, const ArmLinks& links,

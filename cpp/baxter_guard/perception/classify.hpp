@@ -23,6 +23,10 @@ struct ArmLinks {
 float distanceToSegments(const std::vector<SegmentF>& segments, const std::vector<std::int32_t>& segment_ids, float px,
                          float py, float pz, Eigen::Vector3f* nearest = nullptr);
 
+/// The one of `segment_ids` nearest p (the first of equals); -1 when there is none.
+std::int32_t nearestSegment(const std::vector<SegmentF>& segments, const std::vector<std::int32_t>& segment_ids,
+                            const Eigen::Vector3f& p);
+
 /// Per-point labels (Label codes) and obstacle-arm bit masks of the ROI points.
 struct PointLabels {
   std::vector<std::uint8_t> label;

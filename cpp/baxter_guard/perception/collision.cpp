@@ -137,7 +137,6 @@ void collisionPair(const RoiPoints& points, const PointLabels& labels, int arm, 
   out.p_obstacle = filter.filter(out.p_obstacle_raw);
   out.distance = surface.distance(out.p_obstacle, out.p_robot, out.sphere);
   if (conservative && out.distance_raw < out.distance) {
-    out.distance = out.distance_raw;
     out.p_obstacle = out.p_obstacle_raw;
     out.distance = surface.distance(out.p_obstacle, out.p_robot, out.sphere);
   }

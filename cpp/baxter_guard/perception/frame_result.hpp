@@ -24,7 +24,8 @@ struct ArmCollision {
   Eigen::Vector3d p_obstacle = Eigen::Vector3d::Zero();  // p*_co (eq. 13)
   Eigen::Vector3d p_robot_raw = Eigen::Vector3d::Zero();
   Eigen::Vector3d p_obstacle_raw = Eigen::Vector3d::Zero();
-  std::int32_t sphere = -1;  // x_k of the filtered pair (proposed method), -1 otherwise
+  std::int32_t sphere = -1;   // x_k of the filtered pair (proposed method), -1 otherwise
+  std::int32_t segment = -1;  // the arm's movable skeleton segment nearest p_robot: the link the pair acts on
   std::int64_t obstacle_points = 0;
   double closing_speed_mps = 0.0;  // how fast `distance` shrinks (filtered; > 0 approaching)
 };

@@ -153,8 +153,10 @@ void Pipeline::process(const std::uint16_t* depth, const Eigen::VectorXd& q, dou
       surface.segment_ids = &links_.segments[arm];
       surface.neighbourhood_radius = config_.previous_radius_m;
     }
-    collisionPair(roi_, point_labels_, arm, surface, filters_[arm], out.arms[arm],
-                  guard && config_.conservative_distance, t);
+    ArmCollision& pair = out.arms[arm];
+    collisionPair(roi_, point_labels_, arm, surface, filters_[arm], pair, guard && config_.conservative_distance, t);
+    if (pair.valid)
+      pair.segment = nearestSegment(roi_filter_.segments(), links_.segments[arm], pair.p_robot.cast<float>());
   }
   out.timings_ms.emplace_back("collision", elapsedMs(lap));
   out.timings_ms.emplace_back("total", std::chrono::duration<double, std::milli>(Clock::now() - start).count());

@@ -110,9 +110,7 @@ class ClosedLoop:
             step = Step(t, q.copy(), {}, {}, {}, {}, {}, {}, result.timings_ms["total"])
             q_next = q.copy()
             for arm in ARMS:
-                command = self.controllers[arm].step(
-                    q, arm_obstacle(self.world.robot, result, arm, q, self.T_base_camera)
-                )
+                command = self.controllers[arm].step(q, arm_obstacle(self.world.robot, result, arm, self.T_base_camera))
                 q_next[self.arm_index[arm]] += self.dt * command.joint_velocity
                 step.true_distance[arm] = true_distance[arm]
                 step.visible_truth[arm] = visible[arm].distance

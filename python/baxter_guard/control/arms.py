@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from ..camera import transform_points
 from ..config import AvoidanceConfig
 from ..result import ARMS, FrameResult
 from ..robot import Robot
@@ -32,25 +33,17 @@ def arm_controllers(robot: Robot, config: AvoidanceConfig, dt: float) -> dict[st
     return controllers
 
 
-def arm_obstacle(
-    robot: Robot, result: FrameResult, arm: str, q: np.ndarray, T_base_camera: np.ndarray
-) -> Obstacle | None:
-    """The filtered collision pair (eq. 13) of `arm` in the base frame, attached to the movable
-    link of that arm nearest the robot point, with the perception's closing speed (0 when it has
-    none); None without an obstacle."""
+def arm_obstacle(robot: Robot, result: FrameResult, arm: str, T_base_camera: np.ndarray) -> Obstacle | None:
+    """The filtered collision pair (eq. 13) of `arm` in the base frame, attached to the link of the
+    arm's movable skeleton segment nearest the robot point (the perception's `segment`), with the
+    perception's closing speed (0 when it has none); None without an obstacle."""
     a = result.arms[arm]
     if a.distance is None:
         return None
-    R, p = T_base_camera[:3, :3], T_base_camera[:3, 3]
-    p_robot, p_obstacle = R @ a.p_robot_camera + p, R @ a.p_obstacle_camera + p
-    skeleton = robot.skeleton.compute(q)  # no camera transform: segment endpoints in the base frame
-    arm_id = 1 + ARMS.index(arm)  # SkeletonFrame.segment_arm: 0 body, 1 left, 2 right
-    ids = np.flatnonzero((skeleton.segment_arm == arm_id) & skeleton.segment_movable)
-    start, end = skeleton.segment_start_camera[ids], skeleton.segment_end_camera[ids]
-    axis = end - start
-    s = np.clip(
-        np.einsum("ij,ij->i", p_robot - start, axis) / np.maximum(np.einsum("ij,ij->i", axis, axis), 1e-12), 0, 1
-    )
-    nearest = ids[np.argmin(np.linalg.norm(p_robot - (start + s[:, None] * axis), axis=1))]
     closing_speed_mps = 0.0 if a.closing_speed_mps is None else float(a.closing_speed_mps)
-    return Obstacle(p_robot, p_obstacle, robot.skeleton.segment_start_frames[nearest], closing_speed_mps)
+    return Obstacle(
+        transform_points(T_base_camera, a.p_robot_camera),
+        transform_points(T_base_camera, a.p_obstacle_camera),
+        robot.skeleton.segment_start_frames[a.segment],
+        closing_speed_mps,
+    )

@@ -123,7 +123,7 @@ class Daemon:
                     controller.reset(frame.joints)
                 self._controllers_ready = True
             for arm, controller in self.controllers.items():
-                obstacle = arm_obstacle(self.guard.robot, result, arm, frame.joints, self.T_base_camera)
+                obstacle = arm_obstacle(self.guard.robot, result, arm, self.T_base_camera)
                 step = controller.step(frame.joints, obstacle)
                 self.bridge.command(arm, step.joint_names, step.joint_velocity)
 

@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from ..camera import transform_points
 from ..result import ARMS, FrameResult
 from .recording import FrameRecord
 
@@ -12,7 +13,7 @@ RESULTS_FILE, CONFIG_FILE = "results.jsonl", "config.toml"
 
 
 def _point_base(T_base_camera: np.ndarray, p_camera: np.ndarray | None) -> list[float] | None:
-    return None if p_camera is None else (T_base_camera[:3, :3] @ p_camera + T_base_camera[:3, 3]).tolist()
+    return None if p_camera is None else transform_points(T_base_camera, p_camera).tolist()
 
 
 def result_line(record: FrameRecord, result: FrameResult, T_base_camera: np.ndarray) -> dict:

@@ -30,6 +30,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from baxter_guard.camera import invert_transform, transform_points
 from baxter_guard.config import CameraConfig
 from baxter_guard.result import ARMS, LABEL_NONE, LABEL_OBSTACLE, LABEL_OTHER, LABEL_ROBOT
 from baxter_guard.sim import real_depth
@@ -100,11 +101,6 @@ def people_layer(
         np.isfinite(surface), real_depth.requantise_depth_mm(np.where(np.isfinite(surface), surface, 0.0)), 0
     )
     return Layer(surface, reading.astype(np.uint16), LABEL_OBSTACLE), points, index
-
-
-def to_base(points_camera: np.ndarray, T_camera_base: np.ndarray) -> np.ndarray:
-    R, t = T_camera_base[:3, :3], T_camera_base[:3, 3]
-    return (points_camera - t) @ R  # R^T (p − t), row-wise
 
 
 def ping_pong(i: int, n: int) -> int:
@@ -224,7 +220,7 @@ class _Composited(Scene):
 
     def _plan(self, people_m, person, arm, target_base, direction_base, gap_m, motion) -> PersonApproach:
         real = RealPerson(people_m, person, self.camera)
-        points_base = to_base(real.planning_points_camera, self.T_camera_base_true)
+        points_base = transform_points(invert_transform(self.T_camera_base_true), real.planning_points_camera)
         direction = np.asarray(direction_base, float) / np.linalg.norm(direction_base)
         end = plan_approach(self.world.surfaces, self.robot_bodies, arm, points_base, target_base, direction, gap_m)
         return PersonApproach(real, arm, end, direction, gap_m, travel_m=0.8, motion=motion)
@@ -264,10 +260,11 @@ class _Composited(Scene):
         v, u = np.nonzero(office)
         z = depth[v, u] / 1000.0
         office_camera = np.column_stack([(u - camera.cx) * z / camera.fx, (v - camera.cy) * z / camera.fy, z])
-        office_base = to_base(office_camera, self.T_camera_base_true)
+        T_base_camera = invert_transform(self.T_camera_base_true)
+        office_base = transform_points(T_base_camera, office_camera)
         lower, upper = self._arms_box_base(bodies)
         near = np.all((office_base > lower - OFFICE_REACH_M) & (office_base < upper + OFFICE_REACH_M), axis=1)
-        points_base = np.vstack([to_base(people_camera[index[visible]], self.T_camera_base_true), office_base[near]])
+        points_base = np.vstack([transform_points(T_base_camera, people_camera[index[visible]]), office_base[near]])
         arms = {name: self.world.surfaces.distance(bodies, i + 1, points_base) for i, name in enumerate(ARMS)}
         return RenderedFrame(depth, labels, arms)
 

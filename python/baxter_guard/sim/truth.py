@@ -12,6 +12,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from baxter_guard.camera import invert_transform, transform_points
 from baxter_guard.result import ARMS, LABEL_NONE, LABEL_OBSTACLE, LABEL_ROBOT
 from baxter_guard.sim.meshes import Body
 from baxter_guard.sim.raycast import DepthHits
@@ -113,9 +114,7 @@ def visible_obstacle_points_base(
     """The true surface points of obstacle bodies at pixels where the sensor has a reading."""
     kinds = np.array([b.kind for b in bodies] + [LABEL_NONE])
     mask = (kinds[np.where(hits.body >= 0, hits.body, len(bodies))] == LABEL_OBSTACLE) & (depth > 0)
-    p_camera = hits.point_camera[mask]
-    R, t = T_camera_base[:3, :3], T_camera_base[:3, 3]
-    return (p_camera - t) @ R  # R^T (p - t), row-wise
+    return transform_points(invert_transform(T_camera_base), hits.point_camera[mask])
 
 
 def frame_truth(
