@@ -210,8 +210,8 @@ MUTANTS = (
     Mutant(
         "distance sign: + r*_k",
         P + "collision.cpp",
-        "const double d = (p - centres->col(k)).norm() - r_k;",
-        "const double d = (p - centres->col(k)).norm() + r_k;",
+        "const double d = (p - centres_.col(k)).norm() - r_k;",
+        "const double d = (p - centres_.col(k)).norm() + r_k;",
     ),
     Mutant(
         "conservative takes the farther pair",

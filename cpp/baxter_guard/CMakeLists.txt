@@ -13,6 +13,7 @@ add_library(baxter_guard_core STATIC
   perception/pipeline.cpp
   perception/roi.cpp
   perception/sphere_model.cpp
+  perception/stages.cpp
   perception/surface_rules.cpp
   versions.cpp
 )

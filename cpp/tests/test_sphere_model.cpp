@@ -60,8 +60,7 @@ TEST(RobotSurface, SphereSurfaceDistanceAndPoint) {
   centres << 0, 1, 0, 0, 2, 2;
   const std::vector<double> radii = {0.1, 0.3};
   const std::vector<std::int32_t> spheres = {0, 1};
-  RobotSurface surface;
-  surface.centres = &centres, surface.radii = &radii, surface.spheres = &spheres;
+  const SphereSurface surface(centres, radii, spheres);
   Eigen::Vector3d on;
   std::int32_t k = -1;
   EXPECT_NEAR(surface.distance({1, 0.5, 2}, on, k), 0.2, 1e-12);  // 0.5 - 0.3 from sphere 1
@@ -87,4 +86,22 @@ TEST(SphereModel, ResetForgetsRadiiEnvelopesAndUpdates) {
   EXPECT_TRUE(model.updates().empty());
   model.update(p, robot, 1);
   EXPECT_EQ(model.updates(), std::vector<std::int32_t>{1});
+}
+
+TEST(RobotSurface, NeighbourhoodSurfaceIsTheSegmentsMovedOutByR) {
+  Skeleton skeleton;
+  skeleton.segment_start_camera = Eigen::Matrix3Xd::Zero(3, 2);
+  skeleton.segment_end_camera.resize(3, 2);
+  skeleton.segment_end_camera << 1, 0, 0, 1, 0, 0;  // along x and along y from the origin
+  std::vector<SegmentF> segments;
+  skeletonSegments(skeleton, segments);
+  const std::vector<std::int32_t> ids = {0, 1};
+  const NeighbourhoodSurface surface(segments, ids, 0.1);
+  Eigen::Vector3d on;
+  std::int32_t k = 7;
+  EXPECT_NEAR(surface.distance({0.5, 0.0, 0.4}, on, k), 0.3, 1e-6);  // 0.4 from segment 0, minus R
+  EXPECT_EQ(k, -1);
+  EXPECT_TRUE(on.isApprox(Eigen::Vector3d(0.5, 0.0, 0.1), 1e-6));
+  EXPECT_EQ(nearestSegment(segments, ids, Eigen::Vector3f(0.1f, 0.6f, 0.0f)), 1);
+  EXPECT_EQ(nearestSegment(segments, {}, Eigen::Vector3f(0.1f, 0.6f, 0.0f)), -1);
 }

@@ -5,6 +5,7 @@
 #include "baxter_guard/kinematics/skeleton.hpp"
 #include "baxter_guard/perception/cloud.hpp"
 #include "baxter_guard/perception/roi.hpp"
+#include "baxter_guard/perception/stages.hpp"
 
 #include <pcl/kdtree/kdtree_flann.h>
 
@@ -14,12 +15,12 @@
 namespace baxter_guard {
 
 /// Same output as RoiFilter, but d(p) is the distance to the nearest x_k, not to the segments.
-class PclRoiSearch {
+class PclRoiSearch : public RoiStage {
  public:
   /// Stores this frame's x_k (camera frame) and r_ROI.
-  void setSkeleton(const Skeleton& skeleton, double roi_radius_m);
+  void setSkeleton(const Skeleton& skeleton, double roi_radius_m) override;
   /// Builds the k-d tree over `cloud` and fills `out` (raster order) with the points within r_ROI of some x_k.
-  void filter(const Cloud& cloud, RoiPoints& out);
+  void filter(const Cloud& cloud, RoiPoints& out) override;
 
  private:
   pcl::KdTreeFLANN<pcl::PointXYZ> tree_;

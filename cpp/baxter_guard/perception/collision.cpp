@@ -43,53 +43,63 @@ double FreeSpace::carvedDistance(const Eigen::Vector3d& p, const Eigen::Vector3d
   return t;
 }
 
-double RobotSurface::distance(const Eigen::Vector3d& p, Eigen::Vector3d& surface, std::int32_t& sphere) const {
-  Eigen::Vector3d centre = p;
-  double surface_radius = 0.0, best = std::numeric_limits<double>::infinity();
-  if (centres && free_space) {
-    // The nearest few spheres by |p - x_k| - r*_k, each carved by free space; the least carved distance.
-    struct Candidate {
-      double distance;
-      std::int32_t sphere;
-      double radius;  // r*_k towards p
-    };
-    std::array<Candidate, kCarvedCandidates> nearest;
-    nearest.fill({std::numeric_limits<double>::infinity(), -1, 0.0});
-    for (const std::int32_t k : *spheres) {
-      const double r_k = radius(k, p);
-      const double d = (p - centres->col(k)).norm() - r_k;
-      if (d >= nearest.back().distance) continue;
-      std::size_t slot = nearest.size() - 1;
-      while (slot > 0 && nearest[slot - 1].distance > d) nearest[slot] = nearest[slot - 1], --slot;
-      nearest[slot] = {d, k, r_k};
-    }
-    for (const auto& [d, k, r_k] : nearest) {
-      if (k < 0 || d >= best) continue;  // carving only lengthens a distance
-      Eigen::Vector3d carved_surface;
-      const double carved = free_space->carvedDistance(p, centres->col(k), r_k, carved_surface);
-      if (carved < best) best = carved, sphere = k, surface = carved_surface;
-    }
-    return best;
-  }
-  if (centres) {
-    // Sphere model: |p - x_k| - r*_k, nearest sphere first, ties to the lowest k.
-    for (const std::int32_t k : *spheres) {
-      const double r_k = radius(k, p);
-      const double d = (p - centres->col(k)).norm() - r_k;
-      if (d < best) best = d, sphere = k, centre = centres->col(k), surface_radius = r_k;
-    }
-  } else {
-    Eigen::Vector3f nearest;
-    best = distanceToSegments(*segments, *segment_ids, static_cast<float>(p.x()), static_cast<float>(p.y()),
-                              static_cast<float>(p.z()), &nearest) -
-           neighbourhood_radius;
-    centre = nearest.cast<double>();
-    surface_radius = neighbourhood_radius;
-    sphere = -1;
-  }
+namespace {
+
+/// The point of the sphere (centre, radius) towards p (the centre itself if they coincide).
+Eigen::Vector3d towardsPoint(const Eigen::Vector3d& p, const Eigen::Vector3d& centre, double radius) {
   const Eigen::Vector3d towards = p - centre;
   const double length = towards.norm();
-  surface = length > 0 ? Eigen::Vector3d(centre + surface_radius * towards / length) : centre;
+  return length > 0 ? Eigen::Vector3d(centre + radius * towards / length) : centre;
+}
+
+}  // namespace
+
+double SphereSurface::distance(const Eigen::Vector3d& p, Eigen::Vector3d& surface, std::int32_t& sphere) const {
+  double best = std::numeric_limits<double>::infinity(), surface_radius = 0.0;
+  std::int32_t nearest = -1;
+  for (const std::int32_t k : spheres_) {
+    const double r_k = radius(k, p);
+    const double d = (p - centres_.col(k)).norm() - r_k;
+    if (d < best) best = d, nearest = k, surface_radius = r_k;
+  }
+  sphere = nearest;
+  surface = nearest >= 0 ? towardsPoint(p, centres_.col(nearest), surface_radius) : p;
+  return best;
+}
+
+double CarvedSphereSurface::distance(const Eigen::Vector3d& p, Eigen::Vector3d& surface, std::int32_t& sphere) const {
+  struct Candidate {
+    double distance;
+    std::int32_t sphere;
+    double radius;  // r*_k towards p
+  };
+  std::array<Candidate, kCarvedCandidates> nearest;
+  nearest.fill({std::numeric_limits<double>::infinity(), -1, 0.0});
+  for (const std::int32_t k : spheres_) {
+    const double r_k = radius(k, p);
+    const double d = (p - centres_.col(k)).norm() - r_k;
+    if (d >= nearest.back().distance) continue;
+    std::size_t slot = nearest.size() - 1;
+    while (slot > 0 && nearest[slot - 1].distance > d) nearest[slot] = nearest[slot - 1], --slot;
+    nearest[slot] = {d, k, r_k};
+  }
+  double best = std::numeric_limits<double>::infinity();
+  for (const auto& [d, k, r_k] : nearest) {
+    if (k < 0 || d >= best) continue;  // carving only lengthens a distance
+    Eigen::Vector3d carved_surface;
+    const double carved = free_space_.carvedDistance(p, centres_.col(k), r_k, carved_surface);
+    if (carved < best) best = carved, sphere = k, surface = carved_surface;
+  }
+  return best;
+}
+
+double NeighbourhoodSurface::distance(const Eigen::Vector3d& p, Eigen::Vector3d& surface, std::int32_t& sphere) const {
+  Eigen::Vector3f nearest;
+  const double best = distanceToSegments(segments_, segment_ids_, static_cast<float>(p.x()), static_cast<float>(p.y()),
+                                         static_cast<float>(p.z()), &nearest) -
+                      radius_m_;
+  surface = towardsPoint(p, nearest.cast<double>(), radius_m_);
+  sphere = -1;
   return best;
 }
 

@@ -32,25 +32,60 @@ struct FreeSpace {
                         Eigen::Vector3d& surface) const;
 };
 
-/// The robot model an obstacle point is measured against: spheres (proposed) or the fixed-radius
-/// neighbourhood of the movable segments (previous method).
-struct RobotSurface {
-  const Eigen::Matrix3Xd* centres = nullptr;   // x_k, proposed method
-  const std::vector<double>* radii = nullptr;  // r*_k
-  const std::vector<std::int32_t>* spheres = nullptr;
-  const std::vector<SegmentF>* segments = nullptr;  // previous method
-  const std::vector<std::int32_t>* segment_ids = nullptr;
-  double neighbourhood_radius = 0.0;
-  const FreeSpace* free_space = nullptr;         // guard method: spheres carved by the depth image
-  const DirectionalRadii* directions = nullptr;  // guard method: r*_k towards p from its direction bin
-  static constexpr int kCarvedCandidates = 4;    // the nearest spheres of a point that are carved
+/// The robot model an obstacle point is measured against, one type per method.
+class RobotSurface {
+ public:
+  virtual ~RobotSurface() = default;
+  /// Signed distance from p to the model's surface; `surface` gets the model point towards p and
+  /// `sphere` the x_k it lies on (-1 for a model without spheres).
+  virtual double distance(const Eigen::Vector3d& p, Eigen::Vector3d& surface, std::int32_t& sphere) const = 0;
+};
 
-  /// Signed distance from p to the model's surface; `surface` gets the model point towards p.
-  double distance(const Eigen::Vector3d& p, Eigen::Vector3d& surface, std::int32_t& sphere) const;
+/// The paper's sphere model (eq. 13): |p - x_k| - r*_k over the arm's spheres, nearest first, ties
+/// to the lowest k. With `directions` (guard method) r*_k is the radius towards p from its bin.
+class SphereSurface : public RobotSurface {
+ public:
+  SphereSurface(const Eigen::Matrix3Xd& centres, const std::vector<double>& radii,
+                const std::vector<std::int32_t>& spheres, const DirectionalRadii* directions = nullptr)
+      : centres_(centres), radii_(radii), spheres_(spheres), directions_(directions) {}
+  double distance(const Eigen::Vector3d& p, Eigen::Vector3d& surface, std::int32_t& sphere) const override;
   /// r*_k of sphere k towards p.
   double radius(std::int32_t k, const Eigen::Vector3d& p) const {
-    return directions ? directions->radius(k, p.cast<float>(), (*radii)[k]) : (*radii)[k];
+    return directions_ ? directions_->radius(k, p.cast<float>(), radii_[k]) : radii_[k];
   }
+
+ protected:
+  const Eigen::Matrix3Xd& centres_;   // x_k
+  const std::vector<double>& radii_;  // r*_k
+  const std::vector<std::int32_t>& spheres_;
+  const DirectionalRadii* directions_;
+};
+
+/// The guard method's sphere model carved by the depth image: the nearest few spheres by
+/// |p - x_k| - r*_k, each carved by free space (FreeSpace::carvedDistance); the least carved distance.
+class CarvedSphereSurface : public SphereSurface {
+ public:
+  static constexpr int kCarvedCandidates = 4;  // the nearest spheres of a point that are carved
+  CarvedSphereSurface(const SphereSurface& spheres, const FreeSpace& free_space)
+      : SphereSurface(spheres), free_space_(free_space) {}
+  double distance(const Eigen::Vector3d& p, Eigen::Vector3d& surface, std::int32_t& sphere) const override;
+
+ private:
+  const FreeSpace& free_space_;
+};
+
+/// The previous method's model: the fixed-radius neighbourhood R of the arm's movable segments.
+class NeighbourhoodSurface : public RobotSurface {
+ public:
+  NeighbourhoodSurface(const std::vector<SegmentF>& segments, const std::vector<std::int32_t>& segment_ids,
+                       double radius_m)
+      : segments_(segments), segment_ids_(segment_ids), radius_m_(radius_m) {}
+  double distance(const Eigen::Vector3d& p, Eigen::Vector3d& surface, std::int32_t& sphere) const override;
+
+ private:
+  const std::vector<SegmentF>& segments_;
+  const std::vector<std::int32_t>& segment_ids_;
+  double radius_m_;
 };
 
 /// First-order filter of the obstacle-side collision point of one arm (eq. 13).

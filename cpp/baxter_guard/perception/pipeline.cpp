@@ -24,9 +24,7 @@ Pipeline::Pipeline(const RobotModel& robot, const SkeletonModel& skeleton, const
       config_(config),
       intrinsics_(intrinsics),
       T_camera_base_(T_camera_base),
-      kmeans_((validate(config), config.superpixels), config.kmeans_max_iterations, config.kmeans_tolerance_m,
-              config.method == Method::Guard ? config.kmeans_seed_iterations : config.kmeans_max_iterations),
-      pcl_kmeans_(config.superpixels),
+      stages_((validate(config), makeStages(config))),
       spheres_(config.sphere_filter, config.sphere_min_points, config.sphere_initial_radius_m,
                config.sphere_radius_quantile, config.envelope_quantile,
                config.method == Method::Guard && config.seed_spheres),
@@ -39,7 +37,7 @@ Pipeline::Pipeline(const RobotModel& robot, const SkeletonModel& skeleton, const
 }
 
 void Pipeline::reset() {
-  kmeans_.reset();
+  stages_.superpixels->reset();
   spheres_.reset();
   directions_.reset();
   for (CollisionFilter& f : filters_) f.reset();
@@ -48,7 +46,6 @@ void Pipeline::reset() {
 void Pipeline::process(const std::uint16_t* depth, const Eigen::VectorXd& q, double t, FrameResult& out) {
   const bool guard = config_.method == Method::Guard;
   const bool proposed = config_.method == Method::Proposed || guard;
-  const bool pcl_stages = config_.stages == Stages::PclPrimitives;
   out.timings_ms.clear();
   const Clock::time_point start = Clock::now();
   Clock::time_point lap = start;
@@ -56,31 +53,25 @@ void Pipeline::process(const std::uint16_t* depth, const Eigen::VectorXd& q, dou
   // Stage 1 (eq. 2, 3, 5): forward kinematics and the skeleton in the camera frame.
   robot_.forwardKinematics(q, T_base_frame_);
   skeleton_model_.compute(T_base_frame_, T_camera_base_, skeleton_);
+  skeletonSegments(skeleton_, segments_);
   links_.build(skeleton_);
-  roi_filter_.setSkeleton(skeleton_, config_.roi_radius_m);
-  if (pcl_stages) pcl_roi_.setSkeleton(skeleton_, config_.roi_radius_m);
+  stages_.roi->setSkeleton(skeleton_, config_.roi_radius_m);
   out.timings_ms.emplace_back("skeleton", elapsedMs(lap));
 
   // Stages 2-3 (eq. 1, 6, 7): the cloud and its region of interest.
   depthToCloud(depth, intrinsics_, cloud_);
-  if (pcl_stages)
-    pcl_roi_.filter(cloud_, roi_);
-  else
-    roi_filter_.filter(cloud_, roi_);
+  stages_.roi->filter(cloud_, roi_);
   out.timings_ms.emplace_back("roi", elapsedMs(lap));
 
   const int sphere_count = static_cast<int>(skeleton_.points_camera.cols());
   if (proposed) {
     // Stage 4 (eq. 8): continuous k-means superpixels.
-    if (pcl_stages)
-      pcl_kmeans_.cluster(roi_, cluster_);
-    else
-      kmeans_.cluster(roi_, cluster_);
-    const std::vector<float>& means = pcl_stages ? pcl_kmeans_.means() : kmeans_.means();
-    const std::vector<std::int64_t>& sizes = pcl_stages ? pcl_kmeans_.sizes() : kmeans_.sizes();
+    stages_.superpixels->cluster(roi_, cluster_);
+    const std::vector<float>& means = stages_.superpixels->means();
+    const std::vector<std::int64_t>& sizes = stages_.superpixels->sizes();
     out.timings_ms.emplace_back("superpixels", elapsedMs(lap));
     // Stages 5-6 (eq. 9, 10) and 7-8 (eq. 11, 12).
-    classifySuperpixels(roi_, cluster_, means, sizes, roi_filter_.segments(), links_, skeleton_.end_effectors_camera,
+    classifySuperpixels(roi_, cluster_, means, sizes, segments_, links_, skeleton_.end_effectors_camera,
                         config_.robot_threshold_m, config_.object_radius_m, config_.obstacle_radius_m,
                         out.superpixel_labels, out.superpixel_obstacle_arms, point_labels_);
     const bool directional = guard && config_.directional_radii;
@@ -113,8 +104,7 @@ void Pipeline::process(const std::uint16_t* depth, const Eigen::VectorXd& q, dou
     out.sphere_counts = spheres_.counts();
   } else {
     out.timings_ms.emplace_back("superpixels", elapsedMs(lap));
-    classifyPrevious(roi_, roi_filter_.segments(), links_, config_.previous_radius_m, config_.roi_radius_m,
-                     point_labels_);
+    classifyPrevious(roi_, segments_, links_, config_.previous_radius_m, config_.roi_radius_m, point_labels_);
     out.timings_ms.emplace_back("self_identification", elapsedMs(lap));
     out.superpixel_means.clear();
     out.superpixel_sizes.clear();
@@ -141,22 +131,22 @@ void Pipeline::process(const std::uint16_t* depth, const Eigen::VectorXd& q, dou
   // Stage 9 (§3.5, eq. 13): the collision pair of each arm against the robot model.
   const FreeSpace free_space{depth, &intrinsics_, &noise_};
   for (int arm = 0; arm < 2; ++arm) {
-    RobotSurface surface;
-    if (proposed) {
-      surface.centres = &skeleton_.points_camera;
-      surface.radii = &spheres_.radii();
-      surface.spheres = &links_.spheres[arm];
-      if (guard && config_.carve_free_space) surface.free_space = &free_space;
-      if (guard && config_.directional_radii) surface.directions = &directions_;
-    } else {
-      surface.segments = &roi_filter_.segments();
-      surface.segment_ids = &links_.segments[arm];
-      surface.neighbourhood_radius = config_.previous_radius_m;
-    }
     ArmCollision& pair = out.arms[arm];
-    collisionPair(roi_, point_labels_, arm, surface, filters_[arm], pair, guard && config_.conservative_distance, t);
-    if (pair.valid)
-      pair.segment = nearestSegment(roi_filter_.segments(), links_.segments[arm], pair.p_robot.cast<float>());
+    const bool conservative = guard && config_.conservative_distance;
+    if (proposed) {
+      const SphereSurface spheres(skeleton_.points_camera, spheres_.radii(), links_.spheres[arm],
+                                  guard && config_.directional_radii ? &directions_ : nullptr);
+      if (guard && config_.carve_free_space)
+        collisionPair(roi_, point_labels_, arm, CarvedSphereSurface(spheres, free_space), filters_[arm], pair,
+                      conservative, t);
+      else
+        collisionPair(roi_, point_labels_, arm, spheres, filters_[arm], pair, conservative, t);
+    } else {
+      collisionPair(roi_, point_labels_, arm,
+                    NeighbourhoodSurface(segments_, links_.segments[arm], config_.previous_radius_m), filters_[arm],
+                    pair, conservative, t);
+    }
+    if (pair.valid) pair.segment = nearestSegment(segments_, links_.segments[arm], pair.p_robot.cast<float>());
   }
   out.timings_ms.emplace_back("collision", elapsedMs(lap));
   out.timings_ms.emplace_back("total", std::chrono::duration<double, std::milli>(Clock::now() - start).count());

@@ -1,8 +1,6 @@
 #pragma once
 // The whole per-frame pipeline of the paper (§3) behind one call; owns every per-frame buffer.
 
-#include "baxter_guard/baselines/pcl_kmeans.hpp"
-#include "baxter_guard/baselines/pcl_roi.hpp"
 #include "baxter_guard/kinematics/robot_model.hpp"
 #include "baxter_guard/kinematics/skeleton.hpp"
 #include "baxter_guard/perception/classify.hpp"
@@ -10,9 +8,9 @@
 #include "baxter_guard/perception/collision.hpp"
 #include "baxter_guard/perception/config.hpp"
 #include "baxter_guard/perception/frame_result.hpp"
-#include "baxter_guard/perception/kmeans.hpp"
 #include "baxter_guard/perception/roi.hpp"
 #include "baxter_guard/perception/sphere_model.hpp"
+#include "baxter_guard/perception/stages.hpp"
 #include "baxter_guard/perception/surface_rules.hpp"
 
 #include <Eigen/Geometry>
@@ -26,6 +24,7 @@ namespace baxter_guard {
 class Pipeline {
  public:
   /// `robot` and `skeleton` must outlive the pipeline. Throws std::invalid_argument on bad values.
+  /// The ROI and superpixel stages are those `config.stages` names (makeStages).
   Pipeline(const RobotModel& robot, const SkeletonModel& skeleton, const PipelineConfig& config,
            const Intrinsics& intrinsics, const Eigen::Isometry3d& T_camera_base);
 
@@ -49,9 +48,7 @@ class Pipeline {
   Intrinsics intrinsics_;
   Eigen::Isometry3d T_camera_base_;
 
-  ContinuousKMeans kmeans_;
-  PclRoiSearch pcl_roi_;             // Stages::PclPrimitives only
-  PclKMeansSuperpixels pcl_kmeans_;  // Stages::PclPrimitives only
+  PipelineStages stages_;
   SphereModel spheres_;
   DirectionalRadii directions_;
   std::array<CollisionFilter, 2> filters_;
@@ -61,9 +58,9 @@ class Pipeline {
   // Per-frame buffers, reused.
   std::vector<Eigen::Isometry3d> T_base_frame_;
   Skeleton skeleton_;
+  std::vector<SegmentF> segments_;
   ArmLinks links_;
   Cloud cloud_;
-  RoiFilter roi_filter_;
   RoiPoints roi_;
   std::vector<std::int32_t> cluster_;
   PointLabels point_labels_;

@@ -11,9 +11,25 @@ void RoiPoints::clear() {
   for (auto* v : {&pixel, &segment, &nearest_point}) v->clear();
 }
 
+void skeletonSegments(const Skeleton& skeleton, std::vector<SegmentF>& segments) {
+  const Eigen::Index n = skeleton.segment_start_camera.cols();
+  segments.resize(static_cast<std::size_t>(n));
+  for (Eigen::Index s = 0; s < n; ++s) {
+    const Eigen::Vector3d a = skeleton.segment_start_camera.col(s), d = skeleton.segment_end_camera.col(s) - a;
+    const double length2 = d.squaredNorm();
+    segments[s] = {static_cast<float>(a.x()),
+                   static_cast<float>(a.y()),
+                   static_cast<float>(a.z()),
+                   static_cast<float>(d.x()),
+                   static_cast<float>(d.y()),
+                   static_cast<float>(d.z()),
+                   length2 > 0 ? static_cast<float>(1.0 / length2) : 0.0f};
+  }
+}
+
 void RoiFilter::setSkeleton(const Skeleton& skeleton, double roi_radius_m) {
   const Eigen::Index n = skeleton.segment_start_camera.cols();
-  segments_.resize(static_cast<std::size_t>(n));
+  skeletonSegments(skeleton, segments_);
   first_point_ = skeleton.segment_first_point;
   divisions_ = skeleton.segment_divisions;
   last_division_.resize(static_cast<std::size_t>(n));
@@ -28,17 +44,8 @@ void RoiFilter::setSkeleton(const Skeleton& skeleton, double roi_radius_m) {
   Eigen::Vector3d lo = Eigen::Vector3d::Constant(std::numeric_limits<double>::infinity()), hi = -lo;
   for (Eigen::Index s = 0; s < n; ++s) {
     const Eigen::Vector3d a = skeleton.segment_start_camera.col(s), b = skeleton.segment_end_camera.col(s);
-    const Eigen::Vector3d d = b - a;
-    const double length2 = d.squaredNorm();
-    segments_[s] = {static_cast<float>(a.x()),
-                    static_cast<float>(a.y()),
-                    static_cast<float>(a.z()),
-                    static_cast<float>(d.x()),
-                    static_cast<float>(d.y()),
-                    static_cast<float>(d.z()),
-                    length2 > 0 ? static_cast<float>(1.0 / length2) : 0.0f};
     last_division_[s] = skeleton.segment_closes_chain[s] ? divisions_[s] : divisions_[s] - 1;
-    max_step = std::max(max_step, std::sqrt(length2) / divisions_[s]);
+    max_step = std::max(max_step, (b - a).norm() / divisions_[s]);
     lo = lo.cwiseMin(a.cwiseMin(b));
     hi = hi.cwiseMax(a.cwiseMax(b));
   }
@@ -129,7 +136,7 @@ bool RoiFilter::query(float px, float py, float pz, float& distance, std::int32_
   return true;
 }
 
-void RoiFilter::filter(const Cloud& cloud, RoiPoints& out) const {
+void RoiFilter::filter(const Cloud& cloud, RoiPoints& out) {
   out.clear();
   const std::size_t n = cloud.points.size();
   for (std::size_t i = 0; i < n; ++i) {

@@ -4,35 +4,26 @@
 
 #include "baxter_guard/kinematics/skeleton.hpp"
 #include "baxter_guard/perception/cloud.hpp"
+#include "baxter_guard/perception/roi_points.hpp"
 #include "baxter_guard/perception/segment_distance.hpp"
+#include "baxter_guard/perception/stages.hpp"
 
 #include <cstdint>
 #include <vector>
 
 namespace baxter_guard {
 
-/// ROI points in structure-of-arrays layout (raster order), for the vectorisable loops after.
-struct RoiPoints {
-  std::vector<float> x, y, z;
-  std::vector<float> distance;                // d(p), eq. 6 with exact point-to-segment distances
-  std::vector<std::int32_t> pixel;            // v * width + u
-  std::vector<std::int32_t> segment;          // the nearest segment
-  std::vector<std::int32_t> nearest_point;    // k*(p) = argmin_k |p - x_k|
-  std::vector<float> nearest_point_distance;  // |p - x_k*|
-  std::size_t size() const { return x.size(); }
-  void clear();
-};
+/// The skeleton's segments in single precision (X_i, X_{i+1} - X_i), for the hot loops after.
+void skeletonSegments(const Skeleton& skeleton, std::vector<SegmentF>& segments);
 
 /// Exact nearest-segment and nearest-x_k queries for points within a radius of the skeleton,
 /// accelerated by a uniform grid whose cells list the segments that can matter, nearest first.
-class RoiFilter {
+class RoiFilter : public RoiStage {
  public:
   /// Rebuilds the grid for this frame's skeleton (camera frame) and ROI radius r_ROI.
-  void setSkeleton(const Skeleton& skeleton, double roi_radius_m);
+  void setSkeleton(const Skeleton& skeleton, double roi_radius_m) override;
   /// Eq. 7: appends to `out` (after clearing it) the points of `cloud` with d(p) < r_ROI.
-  void filter(const Cloud& cloud, RoiPoints& out) const;
-  /// The segments of the last setSkeleton() in single precision.
-  const std::vector<SegmentF>& segments() const { return segments_; }
+  void filter(const Cloud& cloud, RoiPoints& out) override;
 
  private:
   struct Entry {
