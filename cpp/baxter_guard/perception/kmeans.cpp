@@ -1,5 +1,6 @@
 #include "baxter_guard/perception/kmeans.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 #include <stdexcept>
@@ -53,21 +54,36 @@ void ContinuousKMeans::assign(const RoiPoints& p, std::vector<std::int32_t>& lab
   const std::size_t n = p.size();
   labels.resize(n);
   distance2_.resize(n);
-  std::fill(sizes_.begin(), sizes_.end(), 0);
   const float* m = means_.data();
-  for (std::size_t i = 0; i < n; ++i) {
-    const float x = p.x[i], y = p.y[i], z = p.z[i];
-    float best = std::numeric_limits<float>::infinity();
-    std::int32_t label = 0;
+  // Blocks of points against every mean in turn: the inner loop runs over the block's points in
+  // SIMD lanes, on local copies that nothing else can alias. The first mean of equals wins, as in
+  // a scalar argmin.
+  constexpr std::size_t kBlock = 256;
+  alignas(64) float bx[kBlock], by[kBlock], bz[kBlock], best[kBlock];
+  alignas(64) std::int32_t nearest[kBlock];
+  for (std::size_t start = 0; start < n; start += kBlock) {
+    const std::size_t count = std::min(kBlock, n - start);
+    std::copy_n(p.x.data() + start, count, bx);
+    std::copy_n(p.y.data() + start, count, by);
+    std::copy_n(p.z.data() + start, count, bz);
+    std::fill_n(best, count, std::numeric_limits<float>::infinity());
+    std::fill_n(nearest, count, 0);
     for (int j = 0; j < k_; ++j) {
-      const float dx = x - m[3 * j], dy = y - m[3 * j + 1], dz = z - m[3 * j + 2];
-      const float d2 = dx * dx + dy * dy + dz * dz;
-      if (d2 < best) best = d2, label = j;
+      const float mx = m[3 * j], my = m[3 * j + 1], mz = m[3 * j + 2];
+      for (std::size_t i = 0; i < count; ++i) {
+        const float dx = bx[i] - mx, dy = by[i] - my, dz = bz[i] - mz;
+        const float d2 = dx * dx + dy * dy + dz * dz;
+        const float b = best[i];
+        const std::int32_t nearer = -static_cast<std::int32_t>(d2 < b);  // all ones where mean j is nearer
+        best[i] = d2 < b ? d2 : b;
+        nearest[i] = (j & nearer) | (nearest[i] & ~nearer);  // a mask, not a branch: GCC vectorises it
+      }
     }
-    labels[i] = label;
-    distance2_[i] = best;
-    ++sizes_[label];
+    std::copy_n(best, count, distance2_.data() + start);
+    std::copy_n(nearest, count, labels.data() + start);
   }
+  std::fill(sizes_.begin(), sizes_.end(), 0);
+  for (std::size_t i = 0; i < n; ++i) ++sizes_[labels[i]];
 }
 
 void ContinuousKMeans::reseedEmpty(const RoiPoints& p, std::vector<std::int32_t>& labels) {
