@@ -7,6 +7,57 @@
 
 namespace baxter_guard {
 
+namespace {
+
+// Eq. 8's assignment: blocks of points against every mean in turn, the inner loop over the
+// block's points in SIMD lanes on local copies that nothing else can alias. The first mean of
+// equals wins, as in a scalar argmin. Compiled twice, for SSE2 and (inlined by `flatten`) for
+// AVX2 where the CPU has it; the arithmetic is the same (no FMA), so both give the same labels.
+inline void nearestMeansBlocks(const RoiPoints& p, const float* m, int k, std::int32_t* labels, float* distance2) {
+  constexpr std::size_t kBlock = 256;
+  alignas(64) float bx[kBlock], by[kBlock], bz[kBlock], best[kBlock];
+  alignas(64) std::int32_t nearest[kBlock];
+  const std::size_t n = p.size();
+  for (std::size_t start = 0; start < n; start += kBlock) {
+    const std::size_t count = std::min(kBlock, n - start);
+    std::copy_n(p.x.data() + start, count, bx);
+    std::copy_n(p.y.data() + start, count, by);
+    std::copy_n(p.z.data() + start, count, bz);
+    std::fill_n(best, count, std::numeric_limits<float>::infinity());
+    std::fill_n(nearest, count, 0);
+    for (int j = 0; j < k; ++j) {
+      const float mx = m[3 * j], my = m[3 * j + 1], mz = m[3 * j + 2];
+      for (std::size_t i = 0; i < count; ++i) {
+        const float dx = bx[i] - mx, dy = by[i] - my, dz = bz[i] - mz;
+        const float d2 = dx * dx + dy * dy + dz * dz;
+        const float b = best[i];
+        const std::int32_t nearer = -static_cast<std::int32_t>(d2 < b);  // all ones where mean j is nearer
+        best[i] = d2 < b ? d2 : b;
+        nearest[i] = (j & nearer) | (nearest[i] & ~nearer);  // a mask, not a branch: GCC vectorises it
+      }
+    }
+    std::copy_n(best, count, distance2 + start);
+    std::copy_n(nearest, count, labels + start);
+  }
+}
+
+#if defined(__GNUC__) && (defined(__x86_64__) || defined(__i386__))
+__attribute__((target("avx2"), flatten)) void nearestMeansAvx2(const RoiPoints& p, const float* m, int k,
+                                                               std::int32_t* labels, float* distance2) {
+  nearestMeansBlocks(p, m, k, labels, distance2);
+}
+#endif
+
+void nearestMeans(const RoiPoints& p, const float* m, int k, std::int32_t* labels, float* distance2) {
+#if defined(__GNUC__) && (defined(__x86_64__) || defined(__i386__))
+  static const bool avx2 = __builtin_cpu_supports("avx2");
+  if (avx2) return nearestMeansAvx2(p, m, k, labels, distance2);
+#endif
+  nearestMeansBlocks(p, m, k, labels, distance2);
+}
+
+}  // namespace
+
 ContinuousKMeans::ContinuousKMeans(int clusters, int max_iterations, double tolerance_m, int seed_iterations)
     : k_(clusters),
       max_iterations_(max_iterations),
@@ -54,34 +105,7 @@ void ContinuousKMeans::assign(const RoiPoints& p, std::vector<std::int32_t>& lab
   const std::size_t n = p.size();
   labels.resize(n);
   distance2_.resize(n);
-  const float* m = means_.data();
-  // Blocks of points against every mean in turn: the inner loop runs over the block's points in
-  // SIMD lanes, on local copies that nothing else can alias. The first mean of equals wins, as in
-  // a scalar argmin.
-  constexpr std::size_t kBlock = 256;
-  alignas(64) float bx[kBlock], by[kBlock], bz[kBlock], best[kBlock];
-  alignas(64) std::int32_t nearest[kBlock];
-  for (std::size_t start = 0; start < n; start += kBlock) {
-    const std::size_t count = std::min(kBlock, n - start);
-    std::copy_n(p.x.data() + start, count, bx);
-    std::copy_n(p.y.data() + start, count, by);
-    std::copy_n(p.z.data() + start, count, bz);
-    std::fill_n(best, count, std::numeric_limits<float>::infinity());
-    std::fill_n(nearest, count, 0);
-    for (int j = 0; j < k_; ++j) {
-      const float mx = m[3 * j], my = m[3 * j + 1], mz = m[3 * j + 2];
-      for (std::size_t i = 0; i < count; ++i) {
-        const float dx = bx[i] - mx, dy = by[i] - my, dz = bz[i] - mz;
-        const float d2 = dx * dx + dy * dy + dz * dz;
-        const float b = best[i];
-        const std::int32_t nearer = -static_cast<std::int32_t>(d2 < b);  // all ones where mean j is nearer
-        best[i] = d2 < b ? d2 : b;
-        nearest[i] = (j & nearer) | (nearest[i] & ~nearer);  // a mask, not a branch: GCC vectorises it
-      }
-    }
-    std::copy_n(best, count, distance2_.data() + start);
-    std::copy_n(nearest, count, labels.data() + start);
-  }
+  nearestMeans(p, means_.data(), k_, labels.data(), distance2_.data());
   std::fill(sizes_.begin(), sizes_.end(), 0);
   for (std::size_t i = 0; i < n; ++i) ++sizes_[labels[i]];
 }
