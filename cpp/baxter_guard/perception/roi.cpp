@@ -101,10 +101,13 @@ void RoiFilter::setSkeleton(const Skeleton& skeleton, double roi_radius_m) {
 
 bool RoiFilter::query(float px, float py, float pz, float& distance, std::int32_t& segment, std::int32_t& nearest,
                       float& nearest_distance) const {
-  const int i = static_cast<int>(std::floor((px - origin_[0]) / cell_));
-  const int j = static_cast<int>(std::floor((py - origin_[1]) / cell_));
-  const int k = static_cast<int>(std::floor((pz - origin_[2]) / cell_));
-  if (i < 0 || j < 0 || k < 0 || i >= dims_[0] || j >= dims_[1] || k >= dims_[2]) return false;
+  // The cell's coordinates; outside the grid (or NaN) is outside the ROI. Inside, the offsets are
+  // non-negative, so truncation is the floor.
+  const float fi = (px - origin_[0]) / cell_, fj = (py - origin_[1]) / cell_, fk = (pz - origin_[2]) / cell_;
+  if (!(fi >= 0.0f && fj >= 0.0f && fk >= 0.0f && fi < static_cast<float>(dims_[0]) &&
+        fj < static_cast<float>(dims_[1]) && fk < static_cast<float>(dims_[2])))
+    return false;
+  const int i = static_cast<int>(fi), j = static_cast<int>(fj), k = static_cast<int>(fk);
   const std::int32_t cell = (i * dims_[1] + j) * dims_[2] + k;
   const float radius2 = radius_ * radius_;
   float best2 = std::numeric_limits<float>::infinity(), best_point2 = best2;
