@@ -100,6 +100,7 @@ void bindPerception(py::module_& m) {
       .def_readwrite("seed_spheres", &PipelineConfig::seed_spheres)
       .def_readwrite("kmeans_seed_iterations", &PipelineConfig::kmeans_seed_iterations)
       .def_readwrite("carve_free_space", &PipelineConfig::carve_free_space)
+      .def_readwrite("smooth_obstacle_depth", &PipelineConfig::smooth_obstacle_depth)
       .def_readwrite("jump_reset_m", &PipelineConfig::jump_reset_m)
       .def_readwrite("sphere_learned_updates", &PipelineConfig::sphere_learned_updates)
       .def_readwrite("obstacle_min_points", &PipelineConfig::obstacle_min_points)

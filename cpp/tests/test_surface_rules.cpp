@@ -238,3 +238,26 @@ TEST(FreeSpace, CarvingStopsAtTheFirstPointTheCameraDoesNotSeeThrough) {
   depth[40] = 1000;
   EXPECT_NEAR(free_space.carvedDistance(p, centre, 0.2, surface), 0.2, 1e-9);
 }
+
+TEST(DepthSmoothing, AveragesTheWindowWithinTheNoiseMarginOnly) {
+  Intrinsics in;
+  in.width = 8, in.height = 6, in.fx = in.fy = 100.0, in.cx = 3.5, in.cy = 2.5;
+  std::vector<std::uint16_t> depth(48, 2000);           // a wall at 2 m
+  depth[2 * 8 + 3] = 2012;                              // pixel (3, 2) read 12 mm deep, within m(2 m) = 18 mm
+  for (int v = 0; v < 6; ++v) depth[v * 8 + 5] = 1000;  // column 5: another surface, 1 m nearer
+  depth[4 * 8 + 2] = 0;                                 // a hole
+  const DepthNoise noise;
+  ASSERT_NEAR(noise.margin(2.0f), 3 * (0.0012 + 0.0019 * 1.6 * 1.6), 1e-6);
+  const DepthSmoothing smoothing{depth.data(), &in, &noise};
+  // The 5 x 5 window of (3, 2): columns 1-5, rows 0-4; column 5 and the hole are left out, so 19
+  // readings: 18 of 2 m and the point's own 2.012 m.
+  const double z = (18 * 2.0 + 2.012) / 19;
+  const Eigen::Vector3d p = smoothing.point(2 * 8 + 3, 2.012f);
+  EXPECT_NEAR(p.z(), z, 1e-9);
+  EXPECT_NEAR(p.x(), (3 - 3.5) * z / 100.0, 1e-9);  // re-projected through its own pixel (eq. 1)
+  EXPECT_NEAR(p.y(), (2 - 2.5) * z / 100.0, 1e-9);
+  // At the image's corner the window is cut to the 3 x 3 pixels inside it.
+  EXPECT_NEAR(smoothing.point(0, 2.0f).z(), 2.0, 1e-9);
+  // A point of the near surface averages only its own surface.
+  EXPECT_NEAR(smoothing.point(2 * 8 + 5, 1.0f).z(), 1.0, 1e-9);
+}

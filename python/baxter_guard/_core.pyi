@@ -335,6 +335,7 @@ class PipelineConfig:
     release_outside_union: bool
     release_unlearned: bool
     seed_spheres: bool
+    smooth_obstacle_depth: bool
     stages: Stages
     surface_obstacles: bool
     def __init__(self) -> None:

@@ -251,6 +251,11 @@ class CollisionConfig(_Section):
         description="guard method: a sphere is measured only where the camera does not see through it: the "
         "distance runs from the obstacle point towards x_k to the first point that is not seen as empty space",
     )
+    smooth_depth: bool = Field(
+        True,
+        description="guard method: each obstacle point's depth is the mean of the readings in its 5x5 pixel "
+        "window within the noise margin of its own, so that the nearest point is not the noisiest one",
+    )
     jump_reset_m: float = Field(
         0.1,
         gt=0,

@@ -54,6 +54,7 @@ PIPELINE_FIELDS = {
     "collision.conservative": "conservative_distance",
     "collision.jump_reset_m": "jump_reset_m",
     "collision.carve_free_space": "carve_free_space",
+    "collision.smooth_depth": "smooth_obstacle_depth",
     "method.previous_radius_m": "previous_radius_m",
 }
 CORE_METHODS = {"guard": _core.Method.GUARD, "proposed": _core.Method.PROPOSED, "previous": _core.Method.PREVIOUS}

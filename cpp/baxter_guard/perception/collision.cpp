@@ -124,15 +124,38 @@ double CollisionFilter::closingSpeed(double distance_m, double t_s) {
   return speed_mps_;
 }
 
+Eigen::Vector3d DepthSmoothing::point(std::int32_t pixel, float z_m) const {
+  const Intrinsics& in = *intrinsics;
+  const int u = pixel % in.width, v = pixel / in.width;
+  const double margin = noise->margin(z_m), unit = in.depth_unit_m;
+  double sum = 0.0;
+  int count = 0;
+  for (int dv = -kHalfWindow; dv <= kHalfWindow; ++dv) {
+    const int row = v + dv;
+    if (row < 0 || row >= in.height) continue;
+    for (int du = -kHalfWindow; du <= kHalfWindow; ++du) {
+      const int column = u + du;
+      if (column < 0 || column >= in.width) continue;
+      const std::uint16_t reading = depth[row * in.width + column];
+      const double z = reading * unit;
+      if (reading != 0 && std::abs(z - z_m) <= margin) sum += z, ++count;
+    }
+  }
+  const double z = count > 0 ? sum / count : z_m;                // the point's own reading always counts
+  return {(u - in.cx) * z / in.fx, (v - in.cy) * z / in.fy, z};  // eq. 1
+}
+
 void collisionPair(const RoiPoints& points, const PointLabels& labels, int arm, const RobotSurface& surface,
-                   CollisionFilter& filter, ArmCollision& out, bool conservative, double t_s) {
+                   CollisionFilter& filter, ArmCollision& out, bool conservative, double t_s,
+                   const DepthSmoothing* smoothing) {
   out = ArmCollision{};
   const std::uint8_t bit = static_cast<std::uint8_t>(1u << arm);
   double best = std::numeric_limits<double>::infinity();
   for (std::size_t i = 0; i < points.size(); ++i) {
     if (!(labels.arms[i] & bit)) continue;
     ++out.obstacle_points;
-    const Eigen::Vector3d p(points.x[i], points.y[i], points.z[i]);
+    const Eigen::Vector3d p = smoothing ? smoothing->point(points.pixel[i], points.z[i])
+                                        : Eigen::Vector3d(points.x[i], points.y[i], points.z[i]);
     Eigen::Vector3d surface_point;
     std::int32_t sphere = -1;
     const double d = surface.distance(p, surface_point, sphere);

@@ -32,6 +32,21 @@ struct FreeSpace {
                         Eigen::Vector3d& surface) const;
 };
 
+/// The guard method's obstacle points for the collision pair, with the sensor's noise averaged
+/// out: a point's depth is the mean of the readings in its (2h+1) x (2h+1) pixel window (h =
+/// kHalfWindow) that lie within the noise margin m(z) of its own reading, and the point is
+/// re-projected through its own pixel (eq. 1). The nearest of many raw points is biased towards
+/// the robot by the axial noise and the disparity steps (at 2 m, σ_z ≈ 6 mm and a step of 13 mm);
+/// readings across an outline lie beyond the margin and are not mixed in.
+struct DepthSmoothing {
+  static constexpr int kHalfWindow = 2;
+  const std::uint16_t* depth = nullptr;  // intrinsics.height x intrinsics.width, 0 = no reading
+  const Intrinsics* intrinsics = nullptr;
+  const DepthNoise* noise = nullptr;
+  /// The smoothed point of the ROI point at `pixel` (v * width + u) whose reading is `z_m`.
+  Eigen::Vector3d point(std::int32_t pixel, float z_m) const;
+};
+
 /// The robot model an obstacle point is measured against, one type per method.
 class RobotSurface {
  public:
@@ -113,7 +128,9 @@ class CollisionFilter {
 /// The raw pair (argmin over the arm's obstacle points of the surface distance), then the filter.
 /// `conservative`: the reported pair is the nearer of the filtered and the raw one, so that the
 /// filter's lag never reports an approaching obstacle farther than it was measured.
+/// With `smoothing`, each obstacle point is its smoothed point (DepthSmoothing).
 void collisionPair(const RoiPoints& points, const PointLabels& labels, int arm, const RobotSurface& surface,
-                   CollisionFilter& filter, ArmCollision& out, bool conservative = false, double t_s = 0.0);
+                   CollisionFilter& filter, ArmCollision& out, bool conservative = false, double t_s = 0.0,
+                   const DepthSmoothing* smoothing = nullptr);
 
 }  // namespace baxter_guard

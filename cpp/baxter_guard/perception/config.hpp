@@ -51,6 +51,7 @@ struct PipelineConfig {
   bool contact_object = true;         // the object to operate must touch the gripper (eq. 11)
   bool object_beyond_tool = true;     // robot points beyond the end-effector along its approach axis are the object
   bool carve_free_space = true;       // spheres carved where the camera sees through them (eq. 13)
+  bool smooth_obstacle_depth = true;  // obstacle points' depth averaged over their neighbours within the noise margin
   bool seed_spheres = true;           // a sphere's first update sets its radius (no filtering from 0)
   double envelope_quantile = 1.0;     // R_k: this quantile of |p - x_k| bounds the robot's points
   double jump_reset_m = 0.1;          // the collision filter restarts when p_co jumps farther (eq. 13)

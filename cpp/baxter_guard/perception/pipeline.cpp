@@ -130,6 +130,8 @@ void Pipeline::process(const std::uint16_t* depth, const Eigen::VectorXd& q, dou
 
   // Stage 9 (§3.5, eq. 13): the collision pair of each arm against the robot model.
   const FreeSpace free_space{depth, &intrinsics_, &noise_};
+  const DepthSmoothing smoothing{depth, &intrinsics_, &noise_};
+  const DepthSmoothing* smoothed = guard && config_.smooth_obstacle_depth ? &smoothing : nullptr;
   for (int arm = 0; arm < 2; ++arm) {
     ArmCollision& pair = out.arms[arm];
     const bool conservative = guard && config_.conservative_distance;
@@ -138,9 +140,9 @@ void Pipeline::process(const std::uint16_t* depth, const Eigen::VectorXd& q, dou
                                   guard && config_.directional_radii ? &directions_ : nullptr);
       if (guard && config_.carve_free_space)
         collisionPair(roi_, point_labels_, arm, CarvedSphereSurface(spheres, free_space), filters_[arm], pair,
-                      conservative, t);
+                      conservative, t, smoothed);
       else
-        collisionPair(roi_, point_labels_, arm, spheres, filters_[arm], pair, conservative, t);
+        collisionPair(roi_, point_labels_, arm, spheres, filters_[arm], pair, conservative, t, smoothed);
     } else {
       collisionPair(roi_, point_labels_, arm,
                     NeighbourhoodSurface(segments_, links_.segments[arm], config_.previous_radius_m), filters_[arm],
