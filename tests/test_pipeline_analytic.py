@@ -69,8 +69,16 @@ def test_robot_and_obstacle_are_separated_and_the_distance_is_right(fine_robot, 
     assert abs(left.distance_raw - truth) < 0.01
     assert abs(left.distance - truth) < 0.01
     assert result.arms["right"].distance is None  # 0.4 m away from the right arm's links
-    # The obstacle point reported is one of the obstacle's visible points, the robot point on its surface.
-    assert np.linalg.norm(left.p_obstacle_raw_camera - scene.obstacles[0].centre) < 0.05 + 1e-3
+    # The obstacle point reported is one of the obstacle's visible points; smoothed within the noise
+    # margin, it lies a few millimetres off a curved outline of exact depth.
+    assert np.linalg.norm(left.p_obstacle_raw_camera - scene.obstacles[0].centre) < 0.05 + 0.005
+    raw = run(
+        fine_robot,
+        config_from_dict({**fine_config.model_dump(mode="json"), "collision": {"smooth_depth": False}}),
+        image.depth,
+        60,
+    )
+    assert np.linalg.norm(raw.arms["left"].p_obstacle_raw_camera - scene.obstacles[0].centre) < 0.05 + 1e-3
 
 
 def test_sphere_radii_converge_to_the_cylinder_radius(fine_robot, fine_config):
