@@ -85,21 +85,43 @@ def core_config(config: GuardConfig) -> _core.PipelineConfig:
     return c
 
 
+# The one map from the C++ result's fields to the Python result's (camera-frame values say so);
+# tests/test_result_fields.py checks that it covers both sides.
+ARM_RESULT_FIELDS = {
+    "distance": "distance",
+    "distance_raw": "distance_raw",
+    "p_robot": "p_robot_camera",
+    "p_obstacle": "p_obstacle_camera",
+    "p_robot_raw": "p_robot_raw_camera",
+    "p_obstacle_raw": "p_obstacle_raw_camera",
+    "sphere": "sphere",
+    "segment": "segment",
+    "obstacle_points": "obstacle_points",
+    "closing_speed_mps": "closing_speed_mps",
+}
+FRAME_RESULT_FIELDS = {
+    "labels": "labels",
+    "superpixel_means": "superpixel_means_camera",
+    "superpixel_labels": "superpixel_labels",
+    "superpixel_sizes": "superpixel_sizes",
+    "superpixel_obstacle_arms": "superpixel_obstacle_arms",
+    "sphere_centres": "sphere_centres_camera",
+    "sphere_radii": "sphere_radii",
+    "sphere_counts": "sphere_counts",
+    "valid_points": "valid_points",
+    "roi_points": "roi_points",
+    "robot_points": "robot_points",
+}
+_INDEX_FIELDS = ("sphere", "segment")  # -1 in C++: none
+
+
 def _arm(core_arm) -> ArmResult:
     if not core_arm.valid:
         return ArmResult(obstacle_points=core_arm.obstacle_points)
-    return ArmResult(
-        distance=core_arm.distance,
-        distance_raw=core_arm.distance_raw,
-        p_robot_camera=core_arm.p_robot,
-        p_obstacle_camera=core_arm.p_obstacle,
-        p_robot_raw_camera=core_arm.p_robot_raw,
-        p_obstacle_raw_camera=core_arm.p_obstacle_raw,
-        sphere=core_arm.sphere if core_arm.sphere >= 0 else None,
-        segment=core_arm.segment,
-        obstacle_points=core_arm.obstacle_points,
-        closing_speed_mps=core_arm.closing_speed_mps,
-    )
+    values = {ours: getattr(core_arm, theirs) for theirs, ours in ARM_RESULT_FIELDS.items()}
+    for name in _INDEX_FIELDS:
+        values[name] = values[name] if values[name] >= 0 else None
+    return ArmResult(**values)
 
 
 class Guard:
@@ -163,17 +185,7 @@ class Guard:
         return FrameResult(
             index=index,
             t=float(t),
-            labels=r.labels,
-            superpixel_means_camera=r.superpixel_means,
-            superpixel_labels=r.superpixel_labels,
-            superpixel_sizes=r.superpixel_sizes,
-            superpixel_obstacle_arms=r.superpixel_obstacle_arms,
-            sphere_centres_camera=r.sphere_centres,
-            sphere_radii=r.sphere_radii,
-            sphere_counts=r.sphere_counts,
             arms={name: _arm(a) for name, a in zip(ARMS, r.arms)},
-            valid_points=r.valid_points,
-            roi_points=r.roi_points,
-            robot_points=r.robot_points,
             timings_ms=dict(r.timings_ms),
+            **{ours: getattr(r, theirs) for theirs, ours in FRAME_RESULT_FIELDS.items()},
         )
