@@ -202,8 +202,8 @@ def test_python_and_the_core_agree_on_the_k_means_work(test_robot, count, iterat
         ("kmeans_tolerance_m", -1e-7, r"^kmeans_tolerance_m = -1e-07: must be in \[0, 0\.1\]$"),
     ],
 )
-def test_the_issue_cases_are_refused_at_once(test_robot, field, value, message):
-    """Issue 15: roi_radius_m = 50 ended in std::bad_alloc, 1e6 or superpixels = 100000 ran for minutes."""
+def test_values_that_once_blinded_or_stalled_the_core_are_refused_at_once(test_robot, field, value, message):
+    """roi_radius_m = 50 once ended in std::bad_alloc, 1e6 or superpixels = 100000 ran for minutes."""
     structs = core_structs(GuardConfig())
     setattr(structs["PipelineConfig"], field, value)
     start = time.perf_counter()
@@ -221,7 +221,7 @@ def test_the_issue_cases_are_refused_at_once(test_robot, field, value, message):
         ("width", 8193, r"^width = 8193: must be in \(0, 8192\]$"),
     ],
 )
-def test_the_issue_camera_cases_are_refused(test_robot, field, value, message):
+def test_camera_values_that_once_blinded_the_core_are_refused(test_robot, field, value, message):
     structs = core_structs(GuardConfig())
     setattr(structs["Intrinsics"], field, value)
     with pytest.raises(ValueError, match=message):

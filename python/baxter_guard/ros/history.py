@@ -1,5 +1,5 @@
 """A short time-indexed history of joint states, so that a depth frame gets the joint vector
-measured nearest its own timestamp (the issue's "joint states are matched to frames by timestamp")."""
+measured nearest its own timestamp (joint states are matched to frames by timestamp)."""
 
 from __future__ import annotations
 
