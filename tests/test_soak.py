@@ -1,7 +1,6 @@
 """The soak, short: tools/soak.py runs the daemon at 30 Hz on a simulated hand_passing recording (60
 frames, looped) for 60 s; after its 20 s warm-up the daemon's RSS grows by less than 5 MB and no
-frame is dropped, rejected or lost (on a machine that other processes leave idle; not yet so: the
-daemon's CPU time a frame exceeds the frame period here, see the xfail)."""
+frame is dropped, rejected or lost (on a machine that other processes leave idle)."""
 
 from __future__ import annotations
 
@@ -83,11 +82,6 @@ MAX_OTHER_CPU_CORES = 0.25  # other processes' load beyond which a drop says not
 PERIOD_MS = 1000 / RATE_HZ
 
 
-@pytest.mark.xfail(
-    strict=True,
-    reason="the daemon spends 37-39 ms of CPU a frame on hand_passing at 640x480 on the 2-core machine (Guard.step "
-    "about 32 ms: ROI 9 ms, superpixels 20 ms), more than the 33.3 ms of a frame at 30 Hz: it drops about 1 frame in 7",
-)
 def test_no_frame_is_dropped_at_30_hz(soak):
     """The daemon's loop keeps 30 Hz: its CPU time a frame (every thread) is below the frame period, and on a
     machine otherwise idle (as CI's is) no frame is dropped after warm-up. Other processes busy on the 2 cores

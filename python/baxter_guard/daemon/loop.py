@@ -4,6 +4,7 @@ second; results.jsonl appended per frame; a clean stop on SIGINT/SIGTERM."""
 
 from __future__ import annotations
 
+import gc
 import json
 import logging
 import signal
@@ -187,6 +188,10 @@ class Daemon:
                 f", results to {self.output / RESULTS_FILE}" if self.output is not None else "",
             )
             timer.start()
+            # Everything built so far (robot, models, ROS) lives as long as the daemon: moved out of the
+            # collector's generations, a full collection no longer walks it, and no frame waits for one.
+            gc.collect()
+            gc.freeze()
             while not self._stop.is_set():
                 self.step()
         finally:

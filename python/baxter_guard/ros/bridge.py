@@ -18,6 +18,7 @@ from sensor_msgs.msg import Image, JointState, PointCloud2
 from std_msgs.msg import Bool, Float64, Header
 from visualization_msgs.msg import MarkerArray
 
+from ..camera import transform_points
 from ..config import CameraConfig
 from ..result import ARMS, FrameResult
 from .history import JointHistory, JointStateError
@@ -29,7 +30,6 @@ from .messages import (
     obstacle_points_camera,
     point_cloud,
     point_stamped,
-    transform_points,
 )
 
 log = logging.getLogger(__name__)
@@ -254,15 +254,16 @@ class RosBridge:
         if T_base_camera.shape != (4, 4):
             raise ValueError(f"T_base_camera must be 4x4, got shape {T_base_camera.shape}")
         header = self._header(result.t)
-        self._markers.publish(model_markers(header, result, T_base_camera))
+        if self._markers.get_num_connections() > 0:  # a message a sphere: built only for a listener (RViz)
+            self._markers.publish(model_markers(header, result, T_base_camera))
         points = transform_points(T_base_camera, obstacle_points_camera(result, depth, self.camera))
         self._obstacles.publish(point_cloud(header, points))
         for arm, a in result.arms.items():
             distance, p_robot, p_obstacle = self._arm_topics[arm]
             distance.publish(Float64(np.nan if a.distance is None else a.distance))
             if a.p_robot_camera is not None and a.p_obstacle_camera is not None:
-                p_robot.publish(point_stamped(header, transform_points(T_base_camera, a.p_robot_camera)[0]))
-                p_obstacle.publish(point_stamped(header, transform_points(T_base_camera, a.p_obstacle_camera)[0]))
+                p_robot.publish(point_stamped(header, transform_points(T_base_camera, a.p_robot_camera)))
+                p_obstacle.publish(point_stamped(header, transform_points(T_base_camera, a.p_obstacle_camera)))
 
     def publish_stale(self, stale: bool) -> None:
         """The watchdog's flag (latched: a late subscriber gets the current state)."""

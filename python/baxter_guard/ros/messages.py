@@ -9,6 +9,7 @@ from sensor_msgs.msg import Image, PointCloud2, PointField
 from std_msgs.msg import ColorRGBA, Header
 from visualization_msgs.msg import Marker, MarkerArray
 
+from ..camera import transform_points
 from ..config import CameraConfig
 from ..result import LABEL_OBSTACLE, FrameResult
 
@@ -43,12 +44,6 @@ def depth_from_image(msg: Image, width: int, height: int) -> np.ndarray:
         return values.astype(np.uint16)
     mm = np.where(np.isfinite(values) & (values > 0), np.rint(values.astype(np.float64) * 1000.0), 0.0)
     return np.where(mm <= MAX_DEPTH_MM, mm, 0).astype(np.uint16)
-
-
-def transform_points(T_to_from: np.ndarray, points_from: np.ndarray) -> np.ndarray:
-    """(N, 3) points mapped by a rigid 4×4 transform."""
-    p = np.asarray(points_from, dtype=np.float64).reshape(-1, 3)
-    return p @ T_to_from[:3, :3].T + T_to_from[:3, 3]
 
 
 def obstacle_points_camera(result: FrameResult, depth: np.ndarray, camera: CameraConfig) -> np.ndarray:
@@ -113,8 +108,7 @@ def model_markers(header: Header, result: FrameResult, T_base_camera: np.ndarray
     markers = sphere_markers(header, transform_points(T_base_camera, result.sphere_centres_camera), result.sphere_radii)
     for arm, a in result.arms.items():
         pair = [
-            None if p is None else transform_points(T_base_camera, p)[0]
-            for p in (a.p_robot_camera, a.p_obstacle_camera)
+            None if p is None else transform_points(T_base_camera, p) for p in (a.p_robot_camera, a.p_obstacle_camera)
         ]
         markers.append(collision_marker(header, arm, *pair))
     return MarkerArray(markers=markers)
