@@ -136,13 +136,15 @@ def truth_phase(scene) -> float:
 
 @pytest.mark.parametrize("name", SIMULATED_SCENES)
 def test_truth_against_an_independent_ray_cast_and_brute_force(scenes, world, name):
-    """One frame of each scene through the full Kinect model at a small size: every pixel's truth
-    label is the kind of the body an independent float64 ray cast hits first (0 where the sensor
-    gave no reading), and each arm's true distance is the exact least distance from the visible
-    obstacle points of that cast to all the arm's triangles, with the pair's two points."""
+    """One frame of each scene through the Kinect model at a small size, its rays through the pixel
+    centres (no lateral noise, which moves them: tests/test_kinect.py checks that the truth follows
+    the moved rays): every pixel's truth label is the kind of the body an independent float64 ray
+    cast hits first (0 where the sensor gave no reading), and each arm's true distance is the exact
+    least distance from the visible obstacle points of that cast to all the arm's triangles, with
+    the pair's two points."""
     scene = scenes[name]
     state = scene.state(truth_phase(scene))
-    frame = scene.render(state, TRUTH_CAMERA, KinectModel(), np.random.default_rng(0))
+    frame = scene.render(state, TRUTH_CAMERA, KinectModel(noise=False), np.random.default_rng(0))
     bodies = world.meshes.bodies(state.q) + state.props
     body, points_camera = first_hits(bodies, scene.T_camera_base_true, TRUTH_CAMERA)
     kinds = np.array([b.kind for b in bodies] + [LABEL_NONE], dtype=np.uint8)
