@@ -12,6 +12,7 @@ add_library(baxter_guard_core STATIC
   perception/kmeans.cpp
   perception/pipeline.cpp
   perception/roi.cpp
+  perception/sphere_centres.cpp
   perception/sphere_model.cpp
   perception/stages.cpp
   perception/surface_rules.cpp

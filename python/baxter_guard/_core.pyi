@@ -328,6 +328,7 @@ class PipelineConfig:
     conservative_distance: bool
     contact_object: bool
     directional_radii: bool
+    learn_centres: bool
     method: Method
     object_beyond_tool: bool
     occlusion_prior: bool
@@ -459,6 +460,12 @@ class PipelineConfig:
         ...
     @sphere_learned_updates.setter
     def sphere_learned_updates(self, arg0: typing.SupportsInt | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def sphere_max_offset_m(self) -> float:
+        ...
+    @sphere_max_offset_m.setter
+    def sphere_max_offset_m(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
         ...
     @property
     def sphere_min_points(self) -> int:

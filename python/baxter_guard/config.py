@@ -197,6 +197,19 @@ class SphereModelConfig(_Section):
     occlusion_prior: bool = Field(
         True, description="guard method: a sphere never seen takes the largest radius seen on its segment"
     )
+    learn_centres: bool = Field(
+        True,
+        description="guard method: the spheres of each movable link move together across the link (perpendicular "
+        "to it and to the viewing ray) to the middle of the outline the camera sees, filtered like eq. 10, where "
+        "both edges of the outline are seen and it has not widened, so that a calibration error does not leave "
+        "the spheres standing out of the link",
+    )
+    max_centre_offset_m: float = Field(
+        0.1,
+        ge=0,
+        le=MAX_ROBOT_DISTANCE_M,
+        description="guard method: a link's sphere centres move at most this far from its skeleton points",
+    )
     directional: bool = Field(
         True,
         description="guard method: each sphere also keeps its radius per direction bin (24, in its link's frame), "

@@ -43,6 +43,8 @@ PIPELINE_FIELDS = {
     "sphere_model.seed_first_update": "seed_spheres",
     "sphere_model.occlusion_prior": "occlusion_prior",
     "sphere_model.directional": "directional_radii",
+    "sphere_model.learn_centres": "learn_centres",
+    "sphere_model.max_centre_offset_m": "sphere_max_offset_m",
     "obstacles.object_radius_m": "object_radius_m",
     "obstacles.obstacle_radius_m": "obstacle_radius_m",
     "obstacles.surface_obstacles": "surface_obstacles",

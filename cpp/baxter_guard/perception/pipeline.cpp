@@ -30,6 +30,7 @@ Pipeline::Pipeline(const RobotModel& robot, const SkeletonModel& skeleton, const
                config.method == Method::Guard && config.seed_spheres),
       directions_(config.sphere_filter, config.sphere_min_points, config.sphere_radius_quantile, config.seed_spheres,
                   config.sphere_learned_updates),
+      centres_(config.sphere_filter, config.sphere_min_points, config.sphere_max_offset_m),
       filters_{CollisionFilter(config.collision_filter, config.method == Method::Guard ? config.jump_reset_m : 0.0),
                CollisionFilter(config.collision_filter, config.method == Method::Guard ? config.jump_reset_m : 0.0)},
       noise_{config.noise_sigma_a_m, config.noise_sigma_b_per_m, config.margin_sigmas, config.margin_min_m} {
@@ -40,12 +41,14 @@ void Pipeline::reset() {
   stages_.superpixels->reset();
   spheres_.reset();
   directions_.reset();
+  centres_.reset();
   for (CollisionFilter& f : filters_) f.reset();
 }
 
 void Pipeline::process(const std::uint16_t* depth, const Eigen::VectorXd& q, double t, FrameResult& out) {
   const bool guard = config_.method == Method::Guard;
   const bool proposed = config_.method == Method::Proposed || guard;
+  const bool moving_centres = guard && config_.learn_centres;
   out.timings_ms.clear();
   const Clock::time_point start = Clock::now();
   Clock::time_point lap = start;
@@ -53,6 +56,7 @@ void Pipeline::process(const std::uint16_t* depth, const Eigen::VectorXd& q, dou
   // Stage 1 (eq. 2, 3, 5): forward kinematics and the skeleton in the camera frame.
   robot_.forwardKinematics(q, T_base_frame_);
   skeleton_model_.compute(T_base_frame_, T_camera_base_, skeleton_);
+  if (moving_centres) centres_.apply(skeleton_);  // the sphere centres learned so far
   skeletonSegments(skeleton_, segments_);
   links_.build(skeleton_);
   stages_.roi->setSkeleton(skeleton_, config_.roi_radius_m);
@@ -93,6 +97,9 @@ void Pipeline::process(const std::uint16_t* depth, const Eigen::VectorXd& q, dou
     }
     spheres_.update(roi_, point_labels_.model, sphere_count);
     if (directional) directions_.update(roi_, point_labels_.model);  // the skeleton set above
+    if (moving_centres)
+      centres_.update(roi_, point_labels_.model, skeleton_,
+                      FreeSpace{depth, &intrinsics_, &noise_});  // for the next frame
     if (guard && config_.occlusion_prior) spheres_.applyOcclusionPrior(skeleton_.point_segment);
     if (guard && config_.surface_obstacles)
       surfaceObstacles(roi_, cluster_, view, links_, config_.obstacle_radius_m, config_.obstacle_min_points,

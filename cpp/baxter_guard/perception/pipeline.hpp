@@ -9,6 +9,7 @@
 #include "baxter_guard/perception/config.hpp"
 #include "baxter_guard/perception/frame_result.hpp"
 #include "baxter_guard/perception/roi.hpp"
+#include "baxter_guard/perception/sphere_centres.hpp"
 #include "baxter_guard/perception/sphere_model.hpp"
 #include "baxter_guard/perception/stages.hpp"
 #include "baxter_guard/perception/surface_rules.hpp"
@@ -31,7 +32,7 @@ class Pipeline {
   /// One frame: `depth` is intrinsics.height x intrinsics.width uint16 (row-major, 0 = no
   /// reading), q the joint positions in RobotModel::jointNames() order. Fills `out`, reusing its storage.
   void process(const std::uint16_t* depth, const Eigen::VectorXd& q, double t, FrameResult& out);
-  /// Clears the state carried across frames: k-means means, sphere radii, collision filters.
+  /// Clears the state carried across frames: k-means means, sphere radii and centres, collision filters.
   void reset();
 
   const RobotModel& robot() const { return robot_; }
@@ -51,6 +52,7 @@ class Pipeline {
   PipelineStages stages_;
   SphereModel spheres_;
   DirectionalRadii directions_;
+  SphereCentres centres_;
   std::array<CollisionFilter, 2> filters_;
   DepthNoise noise_;
   SurfaceBuffers surface_buffers_;

@@ -69,6 +69,10 @@ METHODS: dict[str, tuple[str, dict[str, dict]]] = {
         "guard, obstacle points at their raw readings (no smoothing within the noise margin)",
         {"method": {"name": "guard"}, "collision": {"smooth_depth": False}},
     ),
+    "guard-fixed-centres": (
+        "guard, spheres centred on their skeleton points (centres not learned)",
+        {"method": {"name": "guard"}, "sphere_model": {"learn_centres": False}},
+    ),
     "guard-isotropic": (
         "guard, one radius per sphere (no direction bins)",
         {"method": {"name": "guard"}, "sphere_model": {"directional": False}},
