@@ -99,6 +99,7 @@ void bindPerception(py::module_& m) {
       .def_readwrite("envelope_quantile", &PipelineConfig::envelope_quantile)
       .def_readwrite("seed_spheres", &PipelineConfig::seed_spheres)
       .def_readwrite("learn_centres", &PipelineConfig::learn_centres)
+      .def_readwrite("link_envelope_bound", &PipelineConfig::link_envelope_bound)
       .def_readwrite("sphere_max_offset_m", &PipelineConfig::sphere_max_offset_m)
       .def_readwrite("kmeans_seed_iterations", &PipelineConfig::kmeans_seed_iterations)
       .def_readwrite("carve_free_space", &PipelineConfig::carve_free_space)

@@ -153,6 +153,31 @@ TEST(SurfaceRules, ASphereNotLearnedYetReleasesBeyondTheModelsLargestLearnedEnve
   EXPECT_EQ(labels.robot, (std::vector<std::uint8_t>{1, 1, 0}));
 }
 
+TEST(SurfaceRules, ALinksSphereNotLearnedYetIsBoundedByTheLinksEnvelopesNotTheBodys) {
+  // Sphere 0 (the torso, fixed) learned with envelope 0.25 m, sphere 1 (a forearm) with 0.08 m; sphere 2, on a
+  // movable link, and sphere 3, on the body, are not learned yet.
+  const DepthNoise noise;
+  const float margin = noise.margin(2.0f);
+  RoiPoints p;
+  addPoint(p, 0, 0, 2, 2, 0.08f + margin + 0.001f, 0.10f);  // a link's sphere: beyond the links' envelopes
+  addPoint(p, 0, 0, 2, 2, 0.08f + margin - 0.001f, 0.10f);  // ... within them
+  addPoint(p, 0, 0, 2, 3, 0.08f + margin + 0.001f, 0.10f);  // the body's sphere: within the model's largest
+  const std::vector<std::int32_t> cluster = {0, 0, 0};
+  const std::vector<std::int8_t> superpixels = {kRobot};
+  const Eigen::Matrix3Xd centres = Eigen::Matrix3Xd::Zero(3, 4);
+  const std::vector<double> radii = {0.2, 0.07, 0.0, 0.0}, envelopes = {0.25, 0.08, 0.0, 0.0};
+  const std::vector<std::int32_t> updates = {10, 10, 0, 0};
+  const SphereView view{&centres, &radii, &envelopes, &updates, 10};
+  const std::vector<std::uint8_t> movable = {0, 1, 1, 0};
+  PointLabels labels;
+  labels.label.assign(3, kRobot), labels.arms.assign(3, 0), labels.robot.assign(3, 1);
+  refineRobot(p, cluster, superpixels, view, noise, {true, true, true, &movable}, labels);
+  EXPECT_EQ(labels.robot, (std::vector<std::uint8_t>{0, 1, 1}));
+  labels.label.assign(3, kRobot), labels.arms.assign(3, 0), labels.robot.assign(3, 1);
+  refineRobot(p, cluster, superpixels, view, noise, {true, true, true}, labels);
+  EXPECT_EQ(labels.robot, (std::vector<std::uint8_t>{1, 1, 1})) << "by the whole model's envelope (the torso's)";
+}
+
 TEST(SurfaceRules, WhatLiesBeyondTheEndEffectorAlongItsApproachAxisIsTheHeldObject) {
   // The right end-effector at (0, 0, 2) approaching along +x; x_0 on the right arm's last segment
   // (segment 1), x_1 on another segment (0). Margin at z = 2 m: 3 sigma_z(2) ~ 0.018 m.

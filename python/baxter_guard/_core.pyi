@@ -329,6 +329,7 @@ class PipelineConfig:
     contact_object: bool
     directional_radii: bool
     learn_centres: bool
+    link_envelope_bound: bool
     method: Method
     object_beyond_tool: bool
     occlusion_prior: bool

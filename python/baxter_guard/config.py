@@ -147,6 +147,12 @@ class SelfIdentificationConfig(_Section):
         "lies outside the largest learned envelope of the whole model by the noise margin, so a sphere first seen "
         "while a person touches it does not learn the person",
     )
+    link_envelope_bound: bool = Field(
+        True,
+        description="guard method: with release_unlearned, a sphere of a movable link is bounded by the largest "
+        "learned envelope of the movable links' spheres instead of the whole model's (the body's spheres are thicker "
+        "than any link)",
+    )
     envelope_quantile: float = Field(
         1.0,
         gt=0,

@@ -30,6 +30,7 @@ PIPELINE_FIELDS = {
     "self_identification.refine_robot": "refine_robot",
     "self_identification.release_outside_union": "release_outside_union",
     "self_identification.release_unlearned": "release_unlearned",
+    "self_identification.link_envelope_bound": "link_envelope_bound",
     "self_identification.envelope_quantile": "envelope_quantile",
     "self_identification.learned_after_updates": "sphere_learned_updates",
     "sensor_noise.sigma_a_m": "noise_sigma_a_m",

@@ -45,6 +45,7 @@ struct PipelineConfig {
   bool refine_robot = true;           // robot superpixel points outside the learned envelope are released
   bool release_outside_union = true;  // ... only when outside every learned sphere's envelope, not just the nearest's
   bool release_unlearned = true;      // ... by the model's largest learned envelope while its sphere is not learned
+  bool link_envelope_bound = true;    // ... a movable link's sphere by the links' largest envelope (not the body's)
   bool occlusion_prior = true;        // spheres never seen take their segment's radius
   bool directional_radii = true;      // r*_k and R*_k per direction bin in the link frame
   bool conservative_distance = true;  // report the nearer of the raw and the filtered pair (eq. 13)

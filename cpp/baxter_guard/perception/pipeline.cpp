@@ -86,7 +86,11 @@ void Pipeline::process(const std::uint16_t* depth, const Eigen::VectorXd& q, dou
     if (guard) {
       // Robot points against the model learned so far, then the object held beyond the tool and to
       // contact (eq. 9, 11).
-      const RefineRules rules{config_.refine_robot, config_.release_outside_union, config_.release_unlearned};
+      movable_spheres_.resize(skeleton_.point_segment.size());
+      for (std::size_t k = 0; k < movable_spheres_.size(); ++k)
+        movable_spheres_[k] = skeleton_.segment_movable[static_cast<std::size_t>(skeleton_.point_segment[k])];
+      const RefineRules rules{config_.refine_robot, config_.release_outside_union, config_.release_unlearned,
+                              config_.link_envelope_bound ? &movable_spheres_ : nullptr};
       refineRobot(roi_, cluster_, out.superpixel_labels, view, noise_, rules, point_labels_);
       if (config_.object_beyond_tool)
         holdBeyondTool(roi_, cluster_, out.superpixel_labels, skeleton_, links_, noise_, config_.object_contact_m,

@@ -37,15 +37,20 @@ void refineRobot(const RoiPoints& points, const std::vector<std::int32_t>& clust
   out.model.assign(out.robot.begin(), out.robot.end());
   if (!rules.refine || spheres.updates->empty()) return;
   double model_envelope = 0.0;  // the largest learned envelope of the whole model
+  double links_envelope = 0.0;  // ... of the movable links' spheres
+  const std::vector<std::uint8_t>* movable = rules.movable_spheres;
   if (rules.release_unlearned)
     for (std::size_t s = 0; s < spheres.envelopes->size(); ++s)
-      if (spheres.learned(static_cast<std::int32_t>(s)))
+      if (spheres.learned(static_cast<std::int32_t>(s))) {
         model_envelope = std::max(model_envelope, (*spheres.envelopes)[s]);
+        if (movable && (*movable)[s]) links_envelope = std::max(links_envelope, (*spheres.envelopes)[s]);
+      }
   for (std::size_t i = 0; i < n; ++i) {
     const std::int32_t k = points.nearest_point[i];
     if (!spheres.learned(k)) {
       if (!rules.release_unlearned || superpixel_labels[cluster[i]] != kRobot) continue;
-      const double prior = model_envelope;
+      const bool link = movable && (*movable)[static_cast<std::size_t>(k)] && links_envelope > 0.0;
+      const double prior = link ? links_envelope : model_envelope;
       if (prior <= 0.0 || points.nearest_point_distance[i] - prior <= noise.margin(points.z[i])) continue;
       out.robot[i] = out.model[i] = 0;
       out.label[i] = kOther;

@@ -59,6 +59,10 @@ struct RefineRules {
   bool refine = true;             // release and absorb against the learned envelopes at all
   bool union_of_spheres = true;   // release only outside every learned envelope
   bool release_unlearned = true;  // a sphere not learned yet releases by the model's largest envelope
+  /// With release_unlearned: which spheres are on movable links (1). When given, an unlearned sphere of a
+  /// movable link releases by the largest learned envelope of the movable links' spheres (the body's
+  /// are thicker than any link); otherwise, and for the body's spheres, by the whole model's.
+  const std::vector<std::uint8_t>* movable_spheres = nullptr;
 };
 
 /// Robot points, before the sphere update (uses the previous frame's model). In a robot superpixel

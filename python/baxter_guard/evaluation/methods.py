@@ -65,6 +65,10 @@ METHODS: dict[str, tuple[str, dict[str, dict]]] = {
         "guard, a sphere not learned yet keeps every point of its robot superpixels",
         {"method": {"name": "guard"}, "self_identification": {"release_unlearned": False}},
     ),
+    "guard-model-envelope-bound": (
+        "guard, a link's sphere not learned yet bounded by the whole model's largest envelope (the body's)",
+        {"method": {"name": "guard"}, "self_identification": {"link_envelope_bound": False}},
+    ),
     "guard-raw-depth": (
         "guard, obstacle points at their raw readings (no smoothing within the noise margin)",
         {"method": {"name": "guard"}, "collision": {"smooth_depth": False}},
