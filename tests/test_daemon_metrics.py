@@ -23,6 +23,7 @@ def test_line_summarises_one_interval_and_starts_the_next():
     assert line["latency_ms_p99"] == pytest.approx(79.5, abs=1e-9)
     assert line["processing_ms_p50"] == pytest.approx(27.5, abs=1e-9)
     assert line["processing_ms_p99"] == pytest.approx(39.75, abs=1e-9)
+    assert line["processing_ms_max"] == pytest.approx(40.0, abs=1e-9)  # the slowest frame: 80 ms / 2
     assert (line["dropped_frames"], line["rejected_total"], line["stale"]) == (4, 3, False)
     text = format_metrics(line)
     assert text.startswith("10.0 fps, latency p50 55.0 ms p99 79.5 ms (processing p50 27.5 ms")
@@ -30,4 +31,5 @@ def test_line_summarises_one_interval_and_starts_the_next():
 
     empty = metrics.line(13.0, dropped=4, rejected={}, stale=True)  # the next interval has no frames
     assert empty["fps"] == 0.0 and empty["latency_ms_p50"] is None and empty["processing_ms_p99"] is None
+    assert empty["processing_ms_max"] is None
     assert format_metrics(empty) == "0.0 fps, latency n/a (processing n/a), dropped 4, rejected 0 (STALE)"

@@ -146,23 +146,23 @@ def rotated(T: np.ndarray, angle_deg: float, axis, offset_m) -> np.ndarray:
 @pytest.mark.parametrize("gap_m", [0.05, 0.10])
 def test_a_calibration_error_still_finds_the_obstacle(test_robot, axis, gap_m):
     """The recorded T_camera_base is 2 cm and 1.5 deg off the true one (the skeleton misses the arm
-    by up to ~7 cm at 2 m): the guard's envelopes learn where the arm really is and the hand `gap_m`
-    above it is reported within 2.6 cm. The paper's method loses it or errs by more than 2 cm when
-    the error tilts the camera about its x axis."""
+    by up to ~7 cm at 2 m): the guard's sphere centres move across the links to the outlines the camera
+    sees, and the hand `gap_m` above the arm is reported within 1 cm. With the centres on the skeleton
+    (the ablation row) the spheres grow to reach the arm and stand out of it towards the hand: the tilt
+    about the camera's x axis errs by 2-2.5 cm; the paper's method loses it or errs by more than 2 cm."""
     hand = Sphere(to_camera([0.0, 0.35, 0.8 + CAPSULE_RADIUS + gap_m + 0.05]), 0.05)
     scene, image, depths = frames(test_robot, [hand])
     truth = true_left(scene, image)
     recorded = rotated(T_CAMERA_BASE, 1.5, axis, 0.02 * np.roll(np.asarray(axis, float), 1))
     reported = {}
-    for method in ("guard", "paper"):
+    for method in ("guard", "guard-fixed-centres", "paper"):
         guard = Guard(method_config(CONFIG, method), test_robot, T_camera_base=recorded)
         for i, depth in enumerate(depths):
             result = guard.step(depth, joints(test_robot), i / 30)
         reported[method] = result.arms["left"].distance
-    # 2.5 cm, and 1 mm for the depth smoothing, which moves a point of a noiseless curved outline by
-    # a fraction of one (the 5 cm tilt about x errs by 2.51 cm with it).
-    assert reported["guard"] is not None and abs(reported["guard"] - truth) <= 0.026
+    assert reported["guard"] is not None and abs(reported["guard"] - truth) <= 0.01
     if axis == (1, 0, 0):
+        assert abs(reported["guard-fixed-centres"] - truth) > 0.02
         assert reported["paper"] is None or abs(reported["paper"] - truth) > 0.02
 
 

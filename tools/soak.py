@@ -347,6 +347,14 @@ def main(argv: list[str] | None = None) -> int:
             "latency_ms": percentiles(all_latencies),
             # the daemon's own: frame in hand to results published, per second; the median of its p50s
             "processing_ms_p50": median([m["processing_ms_p50"] for m in log.metrics]),
+            "processing_ms_max": max((m["processing_ms_max"] or 0.0 for m in log.metrics), default=None),
+            # the daemon's seconds in which frames were dropped, with its slowest frame in each: a drop in a
+            # second whose slowest frame took less than a period came from frames arriving together
+            "drop_seconds": [
+                {"dropped": m["dropped_frames"] - before["dropped_frames"], "processing_ms_max": m["processing_ms_max"]}
+                for before, m in zip(log.metrics, log.metrics[1:])
+                if m["dropped_frames"] > before["dropped_frames"]
+            ],
             # CPU time of the daemon (every thread) per frame processed: above 1000 / rate_hz ms its
             # loop cannot keep the rate on one core
             "daemon_cpu_ms_per_frame": round(1000.0 * daemon_cpu / max(processed, 1), 2),

@@ -33,13 +33,14 @@ class Metrics:
         return now - self._start >= interval_s
 
     def line(self, now: float, dropped: int, rejected: dict[str, int], stale: bool) -> dict:
-        """{fps, latency_ms_p50/_p99, processing_ms_p50/_p99 (None without frames), frames,
+        """{fps, latency_ms_p50/_p99, processing_ms_p50/_p99/_max (None without frames), frames,
         dropped_frames, rejected (per input), rejected_total, stale}; resets the interval."""
         elapsed = max(now - self._start, 1e-9)
         line = {
             "fps": len(self._latencies_ms) / elapsed,
             **_percentiles(self._latencies_ms, "latency_ms"),
             **_percentiles(self._processing_ms, "processing_ms"),
+            "processing_ms_max": max(self._processing_ms) if self._processing_ms else None,
             "frames": len(self._latencies_ms),
             "dropped_frames": int(dropped),
             "rejected": dict(rejected),
