@@ -90,8 +90,9 @@ def test_the_daemon_keeps_up_with_30_hz(soak):
 
 @pytest.mark.xfail(
     strict=False,
-    reason="0 to 4 of 1,800 frames dropped after warm-up on the idle 2-core machine (0 in 4 runs of 8): now and then "
-    "one step takes over two frame periods against a p50 of 19 ms and a p99 of 28 ms; that tail is not found yet",
+    reason="0 to 4 of 1,800 frames dropped after warm-up on the idle 2-core machine (0 in 7 runs of 11); whether a "
+    "step took over a period or two frames arrived together is in the soak's drop_seconds (the slowest step of "
+    "each second with drops)",
 )
 def test_no_frame_is_dropped_at_30_hz(soak):
     """On a machine otherwise idle (as CI's is) no frame is dropped after warm-up. Other processes busy on the 2
@@ -103,4 +104,10 @@ def test_no_frame_is_dropped_at_30_hz(soak):
             f"other processes kept {machine['other_cpu_cores']} of {machine['cores']} cores busy during the "
             f"soak; drops after warm-up: {soak['drops_after_warmup']} of {soak['frames']['published']}"
         )
-    assert soak["drops_after_warmup"] == 0, (soak["frames"], soak["processing_ms_p50"], machine)
+    assert soak["drops_after_warmup"] == 0, (
+        soak["frames"],
+        soak["processing_ms_p50"],
+        soak["processing_ms_max_after_warmup"],
+        soak["drop_seconds"],
+        machine,
+    )

@@ -281,7 +281,12 @@ def main(argv: list[str] | None = None) -> int:
                 rss.append((now - start, rss_mb(daemon.pid)))
                 next_rss += 1.0
             if warm is None and now - start >= args.warmup:
-                warm = {"rss_mb": rss[-1][1], "published": published, "counters": log.counters()}
+                warm = {
+                    "rss_mb": rss[-1][1],
+                    "published": published,
+                    "counters": log.counters(),
+                    "metrics_lines": len(log.metrics),
+                }
             if now >= next_report:
                 with latency_lock:
                     window = [ms for t, ms in latencies_ms if t >= window_from]
@@ -318,7 +323,7 @@ def main(argv: list[str] | None = None) -> int:
         elapsed = time.monotonic() - start
         with latency_lock:
             all_latencies = [ms for _, ms in latencies_ms]
-        warm = warm or {"rss_mb": rss[0][1], "published": 0, "counters": (0, 0, 0)}
+        warm = warm or {"rss_mb": rss[0][1], "published": 0, "counters": (0, 0, 0), "metrics_lines": 0}
         after_warm = [mb for t, mb in rss if t >= args.warmup] or [rss[-1][1]]
         _, w_dropped, w_rejected = warm["counters"]
         lost = published - processed - dropped - rejected
@@ -348,6 +353,9 @@ def main(argv: list[str] | None = None) -> int:
             # the daemon's own: frame in hand to results published, per second; the median of its p50s
             "processing_ms_p50": median([m["processing_ms_p50"] for m in log.metrics]),
             "processing_ms_max": max((m["processing_ms_max"] or 0.0 for m in log.metrics), default=None),
+            "processing_ms_max_after_warmup": max(
+                (m["processing_ms_max"] or 0.0 for m in log.metrics[warm["metrics_lines"] :]), default=None
+            ),
             # the daemon's seconds in which frames were dropped, with its slowest frame in each: a drop in a
             # second whose slowest frame took less than a period came from frames arriving together
             "drop_seconds": [
