@@ -35,13 +35,15 @@ Skeleton linkSkeleton() {
 }
 
 /// The scene's depth image (millimetres): the link with its axis at (y, z) = axis_yz, optionally an
-/// occluder at 1.5 m over every pixel whose ray passes above y/z = occluder_slope, background at 3 m.
+/// occluder at occluder_m over every pixel whose ray passes above y/z = occluder_slope (occluder_m 0:
+/// nearer than the sensor reads, no reading), background at 3 m.
 struct Scene {
   Intrinsics intrinsics;
   std::vector<std::uint16_t> depth;
   std::vector<Eigen::Vector3d> link_points;  // the camera's readings of the link
 
-  Scene(const Eigen::Vector2d& axis_yz, double occluder_slope = std::numeric_limits<double>::infinity()) {
+  Scene(const Eigen::Vector2d& axis_yz, double occluder_slope = std::numeric_limits<double>::infinity(),
+        double occluder_m = 1.5) {
     depth.assign(static_cast<std::size_t>(intrinsics.width * intrinsics.height), 0);
     for (int v = 0; v < intrinsics.height; ++v)
       for (int u = 0; u < intrinsics.width; ++u) {
@@ -55,7 +57,7 @@ struct Scene {
           const double t = (-b - std::sqrt(disc)) / (2 * a);
           if (std::abs(ray.x() * t) <= kHalfLengthM) z = t, on_link = true;
         }
-        if (ray.y() < -occluder_slope) z = 1.5, on_link = false;
+        if (ray.y() < -occluder_slope) z = occluder_m, on_link = false;
         const auto mm = static_cast<std::uint16_t>(std::lround(z * 1000.0));
         depth[static_cast<std::size_t>(v * intrinsics.width + u)] = mm;
         if (on_link) link_points.push_back(ray * (mm / 1000.0));
@@ -109,12 +111,15 @@ TEST(SphereCentres, ACentreMovesAcrossItsLinkToTheOutlineNotAlongTheViewingRay) 
 }
 
 TEST(SphereCentres, AnOutlineHiddenOnOneSideDoesNotMoveTheCentre) {
-  // An occluder in front hides the link's upper edge: the points stop at the occluder, not at the link's outline.
-  const Scene scene({0.0, 2.0}, 0.02 / 2.0);
-  ASSERT_FALSE(scene.link_points.empty());
-  SphereCentres centres(0.9, 20, 0.1);
-  learn(centres, scene, 30);
-  EXPECT_NEAR(centres.offsets().col(0).norm(), 0.0, 1e-12);
+  // An occluder in front hides the link's upper edge: the points stop at the occluder, not at the link's
+  // outline. Read at 1.5 m, or not read at all (nearer than the sensor's range).
+  for (const double occluder_m : {1.5, 0.0}) {
+    const Scene scene({0.0, 2.0}, 0.02 / 2.0, occluder_m);
+    ASSERT_FALSE(scene.link_points.empty());
+    SphereCentres centres(0.9, 20, 0.1);
+    learn(centres, scene, 30);
+    EXPECT_NEAR(centres.offsets().col(0).norm(), 0.0, 1e-12) << "occluder at " << occluder_m << " m";
+  }
 }
 
 TEST(SphereCentres, AnOutlineThatWidensDoesNotPullTheCentre) {

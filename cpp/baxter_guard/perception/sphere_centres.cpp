@@ -6,6 +6,23 @@
 #include <cmath>
 
 namespace baxter_guard {
+namespace {
+
+/// Whether `edge` is an edge of the link's outline: walking outwards along `out` (unit) from `beyond`
+/// past it, every `kEdgeStepM`, for at most `kEdgeSearchM`, the first sample with a reading is seen
+/// as free (the camera sees past the link there). A nearer reading (occupied) is an occluder, beyond
+/// which the link may go on; samples without a reading are crossed (the link's own projector shadow
+/// on what lies behind it is a few centimetres wide), and only such samples leave the edge unconfirmed
+/// (something nearer than the sensor's range, or a wide shadow, hides what lies beyond).
+bool outlineEdge(const FreeSpace& free_space, const Eigen::Vector3d& edge, const Eigen::Vector3d& out, double beyond) {
+  for (double t = beyond; t <= beyond + kEdgeSearchM; t += kEdgeStepM) {
+    const FreeSpace::Seen seen = free_space.seen(edge + t * out);
+    if (seen != FreeSpace::Seen::Unknown) return seen == FreeSpace::Seen::Free;
+  }
+  return false;
+}
+
+}  // namespace
 
 SphereCentres::SphereCentres(double filter_factor, int min_points, double max_offset_m)
     : k_fr_(filter_factor), min_points_(min_points), max_offset_m_(max_offset_m) {}
@@ -52,7 +69,8 @@ void SphereCentres::update(const RoiPoints& points, const std::vector<std::uint8
         across_.col(skeleton.point_segment[s]).dot(p - skeleton.points_camera.col(static_cast<Eigen::Index>(s))));
   }
   // The middle of each sphere's silhouette, from the spheres whose silhouette is wholly the link's own.
-  middles_.assign(segments, {});
+  middles_.resize(segments);
+  for (std::vector<double>& middles : middles_) middles.clear();
   for (std::size_t s = 0; s < spheres; ++s) {
     const auto g = static_cast<std::size_t>(skeleton.point_segment[s]);
     const std::int64_t n = counts_[s];
@@ -60,12 +78,11 @@ void SphereCentres::update(const RoiPoints& points, const std::vector<std::uint8
     const Eigen::Vector3d across = across_.col(static_cast<Eigen::Index>(g));
     const auto first = across_positions_.begin() + first_[s];
     const double lower = quantile(first, n, kExtentQuantile), upper = quantile(first, n, 1.0 - kExtentQuantile);
-    // Both edges are the link's outline only where, just beyond them, the camera sees past the link:
-    // beyond an edge that something nearer hides, the points stop where the occluder begins.
+    // Both edges are the link's outline only where, just beyond them, the camera sees past the link.
     const Eigen::Vector3d centre = skeleton.points_camera.col(static_cast<Eigen::Index>(s));
     const double width = upper - lower, beyond = kBeyondEdge * width + kBeyondEdgeMinM;
-    if (free_space.seen(centre + (lower - beyond) * across) == FreeSpace::Seen::Occupied ||
-        free_space.seen(centre + (upper + beyond) * across) == FreeSpace::Seen::Occupied)
+    if (!outlineEdge(free_space, centre + lower * across, -across, beyond) ||
+        !outlineEdge(free_space, centre + upper * across, across, beyond))
       continue;
     // An outline wider than the sphere's own by more than the noise margin holds something that joined
     // the link (a hand absorbed into its robot points): the centre does not follow it.

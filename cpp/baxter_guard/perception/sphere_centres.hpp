@@ -33,16 +33,19 @@ inline constexpr double kExtentQuantile = 0.05;
 /// kBeyondEdgeMinM (the quantile lies inside the outline by about a tenth of the width).
 inline constexpr double kBeyondEdge = 0.2;
 inline constexpr double kBeyondEdgeMinM = 0.01;
+/// How far beyond that, and in what steps, the edge test looks for a reading (see outlineEdge).
+inline constexpr double kEdgeSearchM = 0.06;
+inline constexpr double kEdgeStepM = 0.005;
 
 class SphereCentres {
  public:
-  /// The sphere model's k_fr, T_k and first-update rule; offsets are bounded by `max_offset_m`.
+  /// The sphere model's k_fr and T_k; each offset is at most `max_offset_m` long.
   SphereCentres(double filter_factor, int min_points, double max_offset_m);
 
-  /// Moves each x_k of a movable segment by its offset: c_k = x_k + o_k (nothing before an update).
+  /// Moves each x_k by its segment's offset, c_k = x_k + o_g (nothing before the first update).
   void apply(Skeleton& skeleton) const;
   /// One update with the points that update the sphere model (is_robot[i] != 0), each of its nearest
-  /// centre, for `skeleton` as apply() left it this frame. A change of sphere count resets.
+  /// centre, for `skeleton` as apply() left it this frame. A change of segment or sphere count resets.
   void update(const RoiPoints& points, const std::vector<std::uint8_t>& is_robot, const Skeleton& skeleton,
               const FreeSpace& free_space);
   /// Forgets every offset.
