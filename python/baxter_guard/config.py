@@ -154,11 +154,12 @@ class SelfIdentificationConfig(_Section):
         "than any link)",
     )
     envelope_quantile: float = Field(
-        1.0,
+        0.98,
         gt=0,
         le=1,
-        description="guard method: the envelope R_k of a sphere is this quantile of its robot "
-        "points' distances to x_k, filtered like eq. 10",
+        description="guard method: the envelope R_k of a sphere is this quantile of its robot points' distances to "
+        "x_k, filtered like eq. 10. Not the maximum (1): points up to the noise margin beyond R_k stay robot, so with "
+        "a hand resting within the margin the maximum grows by a fraction of the margin every frame and absorbs it",
     )
     learned_after_updates: int = Field(
         10,
