@@ -22,7 +22,7 @@ def test_defaults_are_the_papers_values():
     assert c.skeleton.spacing_m == 0.05
     assert c.roi.radius_m == 0.4
     assert c.superpixels.count == 30
-    assert c.self_identification.robot_threshold_m == 0.10
+    assert c.self_identification.robot_threshold_m == 0.12
     assert (c.sphere_model.filter_factor, c.sphere_model.min_points) == (0.9, 20)
     assert (c.obstacles.object_radius_m, c.obstacles.obstacle_radius_m) == (0.3, 0.3)
     assert c.collision.filter_factor == 0.7

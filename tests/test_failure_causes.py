@@ -35,7 +35,7 @@ from baxter_guard.testing.analytic import (
 )
 from scenes import CAPSULE_RADIUS, T_CAMERA_BASE, joints, to_camera
 
-# Baxter's d_TH (0.10 m: its thickest links) on the test robot's 4 cm capsules: as on Baxter's thin
+# Baxter's d_TH (0.12 m: its thickest links) on the test robot's 4 cm capsules: as on Baxter's thin
 # links, a hand within d_TH of the skeleton is near the link's surface.
 CONFIG = GuardConfig()
 D_OBS = CONFIG.obstacles.obstacle_radius_m

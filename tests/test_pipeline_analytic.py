@@ -114,14 +114,16 @@ def test_object_near_the_end_effector_is_not_an_obstacle(test_robot):
 
 
 def test_previous_method_takes_a_near_obstacle_for_the_robot(test_robot):
-    """Fig. 14-15: an obstacle inside the fixed neighbourhood is labelled robot; the proposed
-    method on the same frame keeps it an obstacle."""
+    """Fig. 14-15: an obstacle inside the fixed neighbourhood is labelled robot; the guard method on
+    the same frame, with the test robot's d_TH (Remark 5's rule on its 4 cm capsules), keeps it an
+    obstacle."""
     previous = config_from_dict({"method": {"name": "previous", "previous_radius_m": 0.2}})
     _, _, image = rendered(test_robot, previous.camera, gap_m=0.06, with_object=False)
     obstacle_px = image.kind == KIND_OBSTACLE
     r_prev = run(test_robot, previous, image.depth, 3)
     assert (r_prev.labels[obstacle_px] == LABEL_ROBOT).mean() > 0.5
-    r_prop = run(test_robot, GuardConfig(), image.depth, 3)
+    guard = config_from_dict({"self_identification": {"robot_threshold_m": TEST_ROBOT_THRESHOLD_M}})
+    r_prop = run(test_robot, guard, image.depth, 3)
     assert (r_prop.labels[obstacle_px] == LABEL_OBSTACLE).mean() > 0.9
 
 

@@ -11,7 +11,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from baxter_guard.config import GuardConfig, RobotConfig, config_from_dict
+from baxter_guard.config import GuardConfig, RobotConfig, SelfIdentificationConfig, config_from_dict
 from baxter_guard.evaluation.methods import METHODS, method_config
 from baxter_guard.evaluation.replay import iter_results, recording_guard, replay
 from baxter_guard.guard import Guard
@@ -19,12 +19,15 @@ from baxter_guard.io.outputs import MANIFEST_FILE
 from baxter_guard.io.recording import Recording, RecordingError, read_png
 from baxter_guard.result import ARMS, LABEL_OBSTACLE
 from conftest import URDF_DIR
-from scenes import T_CAMERA_BASE
+from scenes import T_CAMERA_BASE, TEST_ROBOT_THRESHOLD_M
 from test_cli import run
 from test_recording import GAPS, scene_frames, write_scene_recording
 
 ROBOT = RobotConfig(name="test_dual_arm", urdf=URDF_DIR / "test_dual_arm.urdf")
-CONFIG = GuardConfig(robot=ROBOT)
+# The test robot with its own d_TH (Remark 5's rule on its 4 cm capsules).
+CONFIG = GuardConfig(
+    robot=ROBOT, self_identification=SelfIdentificationConfig(robot_threshold_m=TEST_ROBOT_THRESHOLD_M)
+)
 
 
 @pytest.fixture(scope="module")
@@ -255,7 +258,10 @@ def test_a_directory_that_is_not_a_replay_output_is_never_replaced(tmp_path, rec
 @pytest.fixture(scope="module")
 def guard_toml(tmp_path_factory) -> Path:
     path = tmp_path_factory.mktemp("config") / "guard.toml"
-    path.write_text(f'[robot]\nname = "test_dual_arm"\nurdf = "{URDF_DIR / "test_dual_arm.urdf"}"\n')
+    path.write_text(
+        f'[robot]\nname = "test_dual_arm"\nurdf = "{URDF_DIR / "test_dual_arm.urdf"}"\n'
+        f"[self_identification]\nrobot_threshold_m = {TEST_ROBOT_THRESHOLD_M}\n"
+    )
     return path
 
 

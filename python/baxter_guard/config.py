@@ -124,12 +124,12 @@ class SuperpixelConfig(_Section):
 
 class SelfIdentificationConfig(_Section):
     robot_threshold_m: float = Field(
-        0.10,
+        0.12,
         gt=0,
         le=MAX_ROBOT_DISTANCE_M,
         description="d_TH: a superpixel with a point this near the skeleton is robot (eq. 9); Remark 5's rule "
         "(just above every robot superpixel's nearest point) on the simulated Baxter gives 0.075 m seen from the "
-        "front and 0.092 m seen from the side (the elbow housings)",
+        "front, 0.092 m from the side and 0.109 m from beside and behind (the far arm's elbow housing)",
     )
     refine_robot: bool = Field(
         True,

@@ -30,7 +30,7 @@ struct PipelineConfig {
   int kmeans_max_iterations = 10;
   int kmeans_seed_iterations = 100;  // guard method: the first frame's k-means runs to convergence, at most this
   double kmeans_tolerance_m = 1e-4;
-  double robot_threshold_m = 0.10;  // d_TH (eq. 9), by Remark 5's rule on Baxter seen from the front and the side
+  double robot_threshold_m = 0.12;  // d_TH (eq. 9), by Remark 5's rule on Baxter seen from the front, side and behind
   double sphere_filter = 0.9;       // k_fr (eq. 10)
   int sphere_min_points = 20;       // T_k
   double sphere_initial_radius_m = 0.0;
