@@ -154,12 +154,12 @@ class SelfIdentificationConfig(_Section):
         "than any link)",
     )
     envelope_quantile: float = Field(
-        0.98,
+        1.0,
         gt=0,
         le=1,
         description="guard method: the envelope R_k of a sphere is this quantile of its robot points' distances to "
-        "x_k, filtered like eq. 10. Not the maximum (1): points up to the noise margin beyond R_k stay robot, so with "
-        "a hand resting within the margin the maximum grows by a fraction of the margin every frame and absorbs it",
+        "x_k, filtered like eq. 10 (1: the maximum; 0.98 kept a hand resting within the noise margin from being "
+        "absorbed but released the arm's own outermost points under a calibration error)",
     )
     learned_after_updates: int = Field(
         10,

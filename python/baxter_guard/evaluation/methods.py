@@ -69,10 +69,6 @@ METHODS: dict[str, tuple[str, dict[str, dict]]] = {
         "guard, a link's sphere not learned yet bounded by the whole model's largest envelope (the body's)",
         {"method": {"name": "guard"}, "self_identification": {"link_envelope_bound": False}},
     ),
-    "guard-max-envelope": (
-        "guard, each sphere's envelope the maximum distance of its robot points (quantile 1)",
-        {"method": {"name": "guard"}, "self_identification": {"envelope_quantile": 1.0}},
-    ),
     "guard-raw-depth": (
         "guard, obstacle points at their raw readings (no smoothing within the noise margin)",
         {"method": {"name": "guard"}, "collision": {"smooth_depth": False}},
