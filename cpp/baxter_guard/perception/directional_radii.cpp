@@ -53,28 +53,23 @@ void DirectionalRadii::update(const RoiPoints& points, const std::vector<std::ui
     radii_.assign(groups, 0.0);
     updates_.assign(groups, 0);
   }
-  // The distances |p - x_k| grouped by (sphere, bin): a counting sort, buffers reused.
+  // The distances |p - x_k| grouped by (sphere, bin).
   const std::size_t n = points.size();
   group_.resize(n);
-  counts_.assign(groups, 0);
+  distances_.start(groups);
   for (std::size_t i = 0; i < n; ++i) {
     if (!is_robot[i]) continue;
     const std::int32_t k = points.nearest_point[i];
     group_[i] = k * kDirectionBins + bin(k, Eigen::Vector3f(points.x[i], points.y[i], points.z[i]));
-    ++counts_[static_cast<std::size_t>(group_[i])];
+    distances_.count(static_cast<std::size_t>(group_[i]));
   }
-  offsets_.assign(groups + 1, 0);
-  for (std::size_t g = 0; g < groups; ++g) offsets_[g + 1] = offsets_[g] + counts_[g];
-  fill_.assign(offsets_.begin(), offsets_.end() - 1);
-  distances_.resize(static_cast<std::size_t>(offsets_[groups]));
+  distances_.layout();
   for (std::size_t i = 0; i < n; ++i)
-    if (is_robot[i])
-      distances_[static_cast<std::size_t>(fill_[static_cast<std::size_t>(group_[i])]++)] =
-          points.nearest_point_distance[i];
+    if (is_robot[i]) distances_.add(static_cast<std::size_t>(group_[i]), points.nearest_point_distance[i]);
   for (std::size_t g = 0; g < groups; ++g) {
-    const std::int64_t count = counts_[g];
+    const std::int64_t count = distances_.size(g);
     if (count < min_points_) continue;  // T_k, as for a whole sphere
-    const auto first = distances_.begin() + offsets_[g];
+    const auto first = distances_.group(g);
     const double raw_radius = quantile(first, count, radius_quantile_);
     const double k_fr = seed_first_update_ && updates_[g] == 0 ? 0.0 : k_fr_;
     radii_[g] = k_fr * radii_[g] + (1.0 - k_fr) * raw_radius;  // eq. 10, per bin

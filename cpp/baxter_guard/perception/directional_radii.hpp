@@ -8,6 +8,7 @@
 // stands for it. The distances of stages 8 and 9 use r*_kb towards the point measured.
 
 #include "baxter_guard/kinematics/skeleton.hpp"
+#include "baxter_guard/perception/grouped_values.hpp"
 #include "baxter_guard/perception/roi.hpp"
 
 #include <Eigen/Core>
@@ -70,9 +71,8 @@ class DirectionalRadii {
   Eigen::Matrix3Xf centres_;
   std::vector<std::int32_t> point_segment_;
   // Update scratch: the distances of the points of group g = k * kDirectionBins + b.
-  std::vector<std::int64_t> counts_, offsets_, fill_;
   std::vector<std::int32_t> group_;
-  std::vector<float> distances_;
+  GroupedValues distances_;
 };
 
 }  // namespace baxter_guard

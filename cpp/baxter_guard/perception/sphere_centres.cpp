@@ -53,30 +53,29 @@ void SphereCentres::update(const RoiPoints& points, const std::vector<std::uint8
     if (across.norm() < 0.5) continue;  // the link runs within 30° of the viewing ray
     across_.col(g) = across.normalized();
   }
-  // Each robot point's position across its sphere's link, n · (p - c_k), grouped by sphere (a counting sort).
-  counts_.assign(spheres, 0);
+  // Each robot point's position across its sphere's link, n · (p - c_k), grouped by sphere.
+  across_positions_.start(spheres);
   for (std::size_t i = 0; i < points.size(); ++i)
-    if (is_robot[i]) ++counts_[static_cast<std::size_t>(points.nearest_point[i])];
-  first_.assign(spheres + 1, 0);
-  for (std::size_t s = 0; s < spheres; ++s) first_[s + 1] = first_[s] + counts_[s];
-  fill_.assign(first_.begin(), first_.end() - 1);
-  across_positions_.resize(static_cast<std::size_t>(first_[spheres]));
+    if (is_robot[i]) across_positions_.count(static_cast<std::size_t>(points.nearest_point[i]));
+  across_positions_.layout();
   for (std::size_t i = 0; i < points.size(); ++i) {
     if (!is_robot[i]) continue;
     const auto s = static_cast<std::size_t>(points.nearest_point[i]);
     const Eigen::Vector3d p(points.x[i], points.y[i], points.z[i]);
-    across_positions_[static_cast<std::size_t>(fill_[s]++)] = static_cast<float>(
-        across_.col(skeleton.point_segment[s]).dot(p - skeleton.points_camera.col(static_cast<Eigen::Index>(s))));
+    across_positions_.add(
+        s,
+        static_cast<float>(
+            across_.col(skeleton.point_segment[s]).dot(p - skeleton.points_camera.col(static_cast<Eigen::Index>(s)))));
   }
   // The middle of each sphere's silhouette, from the spheres whose silhouette is wholly the link's own.
   middles_.resize(segments);
   for (std::vector<double>& middles : middles_) middles.clear();
   for (std::size_t s = 0; s < spheres; ++s) {
     const auto g = static_cast<std::size_t>(skeleton.point_segment[s]);
-    const std::int64_t n = counts_[s];
+    const std::int64_t n = across_positions_.size(s);
     if (n < min_points_ || across_.col(static_cast<Eigen::Index>(g)).isZero()) continue;
     const Eigen::Vector3d across = across_.col(static_cast<Eigen::Index>(g));
-    const auto first = across_positions_.begin() + first_[s];
+    const auto first = across_positions_.group(s);
     const double lower = quantile(first, n, kExtentQuantile), upper = quantile(first, n, 1.0 - kExtentQuantile);
     // Both edges are the link's outline only where, just beyond them, the camera sees past the link.
     const Eigen::Vector3d centre = skeleton.points_camera.col(static_cast<Eigen::Index>(s));

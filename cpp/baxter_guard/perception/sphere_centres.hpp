@@ -18,6 +18,7 @@
 
 #include "baxter_guard/kinematics/skeleton.hpp"
 #include "baxter_guard/perception/collision.hpp"
+#include "baxter_guard/perception/grouped_values.hpp"
 #include "baxter_guard/perception/roi_points.hpp"
 
 #include <Eigen/Core>
@@ -64,8 +65,7 @@ class SphereCentres {
   // Update scratch: n of each segment, the points' positions across their link grouped by sphere,
   // and the outline middles of each segment's spheres.
   Eigen::Matrix3Xd across_;
-  std::vector<std::int64_t> counts_, first_, fill_;
-  std::vector<float> across_positions_;
+  GroupedValues across_positions_;
   std::vector<std::vector<double>> middles_;
 };
 

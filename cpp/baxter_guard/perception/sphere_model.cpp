@@ -23,29 +23,26 @@ void SphereModel::update(const RoiPoints& points, const std::vector<std::uint8_t
     envelopes_.assign(k, initial_radius_m_);
     updates_.assign(k, 0);
   }
-  counts_.assign(k, 0);
   raw_radii_.assign(k, 0.0f);
   raw_envelopes_.assign(k, 0.0f);
+  // The distances |p - x_k| grouped by sphere (X_k: each robot point joins its nearest x_k).
+  distances_.start(k);
   for (std::size_t i = 0; i < points.size(); ++i)
-    if (is_robot[i]) ++counts_[static_cast<std::size_t>(points.nearest_point[i])];  // X_k: nearest x_k
-  // The distances |p - x_k| grouped by sphere (a counting sort; the buffers are reused).
-  offsets_.assign(k + 1, 0);
-  for (std::size_t s = 0; s < k; ++s) offsets_[s + 1] = offsets_[s] + counts_[s];
-  fill_.assign(offsets_.begin(), offsets_.end() - 1);
-  distances_.resize(static_cast<std::size_t>(offsets_[k]));
+    if (is_robot[i]) distances_.count(static_cast<std::size_t>(points.nearest_point[i]));
+  distances_.layout();
   for (std::size_t i = 0; i < points.size(); ++i)
     if (is_robot[i])
-      distances_[static_cast<std::size_t>(fill_[points.nearest_point[i]]++)] = points.nearest_point_distance[i];
+      distances_.add(static_cast<std::size_t>(points.nearest_point[i]), points.nearest_point_distance[i]);
   for (std::size_t s = 0; s < k; ++s) {
-    const std::int64_t n = counts_[s];
+    const std::int64_t n = distances_.size(s);
     if (n == 0) continue;
     // r_k: the ceil(q n)-th smallest distance (q = 1: the paper's max |p - x_k|); R_k likewise.
-    const auto first = distances_.begin() + offsets_[s];
+    const auto first = distances_.group(s);
     raw_radii_[s] = quantile(first, n, radius_quantile_);
     raw_envelopes_[s] = quantile(first, n, envelope_quantile_);
   }
   for (std::size_t s = 0; s < k; ++s) {
-    if (counts_[s] < min_points_) continue;  // T_k: too few visible points would shrink the sphere wrongly
+    if (distances_.size(s) < min_points_) continue;  // T_k: too few visible points would shrink the sphere wrongly
     const double k_fr = seed_first_update_ && updates_[s] == 0 ? 0.0 : k_fr_;
     radii_[s] = k_fr * radii_[s] + (1.0 - k_fr) * raw_radii_[s];  // eq. 10
     envelopes_[s] = k_fr * envelopes_[s] + (1.0 - k_fr) * raw_envelopes_[s];

@@ -6,6 +6,7 @@
 // n noisy depths is biased outward by about σ·sqrt(2 ln n) (the Kinect's σ_z is ~1 cm at 2.5 m),
 // so r_k is taken as a quantile q of those distances: the ⌈q·n⌉-th smallest; q = 1 is the max.
 
+#include "baxter_guard/perception/grouped_values.hpp"
 #include "baxter_guard/perception/roi.hpp"
 
 #include <cstdint>
@@ -29,7 +30,7 @@ class SphereModel {
   /// Forgets the model: until the next update no sphere has a radius, an envelope or an update.
   void reset() {
     radii_.clear(), envelopes_.clear(), radii_out_.clear(), envelopes_out_.clear();
-    updates_.clear(), counts_.clear();
+    updates_.clear(), distances_.clear();
   }
 
   /// Spheres never updated take the largest filtered radius of the updated spheres on their
@@ -44,7 +45,7 @@ class SphereModel {
   /// How many frames updated each sphere since the last reset.
   const std::vector<std::int32_t>& updates() const { return updates_; }
   /// Robot points assigned to each sphere in the last update.
-  const std::vector<std::int64_t>& counts() const { return counts_; }
+  const std::vector<std::int64_t>& counts() const { return distances_.sizes(); }
 
  private:
   double k_fr_;
@@ -56,11 +57,8 @@ class SphereModel {
   std::vector<double> radii_, envelopes_, radii_out_, envelopes_out_;
   std::vector<std::int32_t> updates_;
   std::vector<double> segment_radius_, segment_envelope_;
-  std::vector<std::int64_t> counts_;
   std::vector<float> raw_radii_, raw_envelopes_;
-  std::vector<std::int64_t> offsets_;  // the points of sphere s: distances_[offsets_[s] .. offsets_[s + 1])
-  std::vector<std::int64_t> fill_;
-  std::vector<float> distances_;
+  GroupedValues distances_;  // |p - x_k| of the last update's robot points, by sphere
 };
 
 }  // namespace baxter_guard
