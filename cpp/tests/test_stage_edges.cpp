@@ -1,7 +1,7 @@
 // Edge cases of the stages that the other gtests and the Python tests did not pin (tools/mutation_check.py
 // found each by a mutant that survived them): the ROI's strict radius and its nearest x_k on another
 // segment than the nearest segment, k-means with fewer points than clusters, eq. 11 at d_pd and at the
-// right end-effector. Every expected value is computed by hand from docs/pipeline.md.
+// right end-effector, the movable spheres of ArmLinks. Every expected value is computed by hand from docs/pipeline.md.
 #include "baxter_guard/perception/classify.hpp"
 #include "baxter_guard/perception/frame_result.hpp"
 #include "baxter_guard/perception/kmeans.hpp"
@@ -129,4 +129,22 @@ TEST(ClassifyEdges, Equation11IsStrictlyNearerThanDpdAndHoldsAtBothEndEffectors)
   EXPECT_EQ(superpixel_labels, (std::vector<std::int8_t>{kOther, kObject, kObject}));
   EXPECT_EQ(labels.label, (std::vector<std::uint8_t>{kOther, kObject, kObject}));
   EXPECT_EQ(labels.robot, (std::vector<std::uint8_t>{0, 0, 0}));
+}
+
+TEST(ArmLinksEdges, TheMovableSpheresAreThoseOfMovableSegmentsWhateverTheirArm) {
+  // handSkeleton(0.3): segments 0 and 1 are the left arm's and movable (x_0 .. x_4), segment 2 the fixed
+  // body (x_5 .. x_7). A movable segment of the body (a head) is movable but of neither arm's spheres.
+  Skeleton skeleton = handSkeleton(kCoarseSpacingM);
+  skeleton.end_effectors_camera.col(0) = Eigen::Vector3d(0.5, 0.4, 2);
+  skeleton.end_effectors_camera.col(1) = Eigen::Vector3d(5, 5, 5);
+  ArmLinks links;
+  links.build(skeleton);
+  EXPECT_EQ(links.movable_spheres, (std::vector<std::uint8_t>{1, 1, 1, 1, 1, 0, 0, 0}));
+  EXPECT_EQ(links.spheres[0], (std::vector<std::int32_t>{0, 1, 2, 3, 4}));
+  EXPECT_TRUE(links.spheres[1].empty());
+  EXPECT_EQ(links.end_segment[0], 1);
+  skeleton.segment_movable[2] = 1;  // the body's segment made movable, as a head's is
+  links.build(skeleton);
+  EXPECT_EQ(links.movable_spheres, (std::vector<std::uint8_t>{1, 1, 1, 1, 1, 1, 1, 1}));
+  EXPECT_EQ(links.spheres[0].size(), 5u);
 }

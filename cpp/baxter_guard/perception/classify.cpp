@@ -25,9 +25,11 @@ void ArmLinks::build(const Skeleton& skeleton) {
       if (d < nearest) nearest = d, end_segment[arm] = s;
     }
   }
+  movable_spheres.resize(skeleton.point_segment.size());
   for (std::size_t k = 0; k < skeleton.point_segment.size(); ++k) {
     const int s = skeleton.point_segment[k];
     const int arm = skeleton.segment_arm[s] - 1;
+    movable_spheres[k] = skeleton.segment_movable[s];
     if (arm >= 0 && skeleton.segment_movable[s]) spheres[arm].push_back(static_cast<std::int32_t>(k));
   }
 }

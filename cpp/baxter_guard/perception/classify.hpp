@@ -16,6 +16,7 @@ struct ArmLinks {
   std::array<std::vector<std::int32_t>, 2> segments;  // [0] left, [1] right
   std::array<std::vector<std::int32_t>, 2> spheres;
   std::array<std::int32_t, 2> end_segment = {-1, -1};  // the movable segment ending nearest the end-effector
+  std::vector<std::uint8_t> movable_spheres;           // 1 for each x_k of a movable segment (an arm's or not)
   void build(const Skeleton& skeleton);
 };
 

@@ -65,6 +65,7 @@ void Pipeline::process(const std::uint16_t* depth, const Eigen::VectorXd& q, dou
   // Stages 2-3 (eq. 1, 6, 7): the cloud and its region of interest.
   depthToCloud(depth, intrinsics_, cloud_);
   stages_.roi->filter(cloud_, roi_);
+  const FreeSpace free_space{depth, &intrinsics_, &noise_};  // what this frame's readings say of a point
   out.timings_ms.emplace_back("roi", elapsedMs(lap));
 
   const int sphere_count = static_cast<int>(skeleton_.points_camera.cols());
@@ -86,11 +87,8 @@ void Pipeline::process(const std::uint16_t* depth, const Eigen::VectorXd& q, dou
     if (guard) {
       // Robot points against the model learned so far, then the object held beyond the tool and to
       // contact (eq. 9, 11).
-      movable_spheres_.resize(skeleton_.point_segment.size());
-      for (std::size_t k = 0; k < movable_spheres_.size(); ++k)
-        movable_spheres_[k] = skeleton_.segment_movable[static_cast<std::size_t>(skeleton_.point_segment[k])];
       const RefineRules rules{config_.refine_robot, config_.release_outside_union, config_.release_unlearned,
-                              config_.link_envelope_bound ? &movable_spheres_ : nullptr};
+                              config_.link_envelope_bound ? &links_.movable_spheres : nullptr};
       refineRobot(roi_, cluster_, out.superpixel_labels, view, noise_, rules, point_labels_);
       if (config_.object_beyond_tool)
         holdBeyondTool(roi_, cluster_, out.superpixel_labels, skeleton_, links_, noise_, config_.object_contact_m,
@@ -100,10 +98,9 @@ void Pipeline::process(const std::uint16_t* depth, const Eigen::VectorXd& q, dou
                              out.superpixel_labels, surface_buffers_, point_labels_);
     }
     spheres_.update(roi_, point_labels_.model, sphere_count);
-    if (directional) directions_.update(roi_, point_labels_.model);  // the skeleton set above
-    if (moving_centres)
-      centres_.update(roi_, point_labels_.model, skeleton_,
-                      FreeSpace{depth, &intrinsics_, &noise_});  // for the next frame
+    // The directions for the skeleton set above; the centres for the next frame.
+    if (directional) directions_.update(roi_, point_labels_.model);
+    if (moving_centres) centres_.update(roi_, point_labels_.model, skeleton_, free_space);
     if (guard && config_.occlusion_prior) spheres_.applyOcclusionPrior(skeleton_.point_segment);
     if (guard && config_.surface_obstacles)
       surfaceObstacles(roi_, cluster_, view, links_, config_.obstacle_radius_m, config_.obstacle_min_points,
@@ -140,7 +137,6 @@ void Pipeline::process(const std::uint16_t* depth, const Eigen::VectorXd& q, dou
   out.timings_ms.emplace_back("obstacles", elapsedMs(lap));
 
   // Stage 9 (§3.5, eq. 13): the collision pair of each arm against the robot model.
-  const FreeSpace free_space{depth, &intrinsics_, &noise_};
   const DepthSmoothing smoothing{depth, &intrinsics_, &noise_};
   const DepthSmoothing* smoothed = guard && config_.smooth_obstacle_depth ? &smoothing : nullptr;
   for (int arm = 0; arm < 2; ++arm) {

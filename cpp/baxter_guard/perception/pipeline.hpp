@@ -66,7 +66,6 @@ class Pipeline {
   RoiPoints roi_;
   std::vector<std::int32_t> cluster_;
   PointLabels point_labels_;
-  std::vector<std::uint8_t> movable_spheres_;  // 1 for the x_k of movable segments
 };
 
 }  // namespace baxter_guard
