@@ -58,6 +58,18 @@ def wait_until(condition, timeout: float = 5.0) -> bool:
     return True
 
 
+def bridge_publishes_to_peer(topic: str) -> bool:
+    """True once the bridge's publisher on `topic` counts the peer's connection. The peer's subscriber
+    counts it first (when the publisher's reply header arrives, just before the publisher adds the
+    connection), and a message published in between reaches nobody."""
+
+    def connected() -> bool:
+        publisher = rospy.impl.registration.get_topic_manager().get_publisher_impl(topic)
+        return publisher is not None and publisher.get_num_connections() > 0
+
+    return wait_until(connected)
+
+
 @pytest.fixture(scope="module")
 def ros_env(tmp_path_factory):
     """A ROS master of its own on a free port; the ROS variables point this process at it."""
@@ -323,6 +335,7 @@ def test_results_arrive_at_a_subscriber(bridge, peer):
     }
     for topic, type_name in topics.items():
         peer("subscribe", topic, type=type_name)
+        assert bridge_publishes_to_peer(topic), topic
     result, depth = frame_result()
     bridge.publish(result, depth, T_BASE_CAMERA)
     bridge.publish_stale(True)
@@ -359,6 +372,7 @@ def test_results_arrive_at_a_subscriber(bridge, peer):
 def test_joint_commands_arrive_in_velocity_mode(bridge, peer):
     for arm in ARM_JOINTS:
         peer("subscribe", f"/robot/limb/{arm}/joint_command", type="baxter_core_msgs/JointCommand")
+        assert bridge_publishes_to_peer(f"/robot/limb/{arm}/joint_command"), arm
     assert bridge.command("left", ARM_JOINTS["left"], [0.25, -0.5])
     command = peer.received("/robot/limb/left/joint_command")[0]
     assert command == {"mode": 2, "command": [0.25, -0.5], "names": ARM_JOINTS["left"]}
