@@ -1,7 +1,6 @@
 """The soak, short: tools/soak.py runs the daemon at 30 Hz on a simulated hand_passing recording (60
 frames, looped) for 60 s; after its 20 s warm-up the daemon's RSS grows by less than 5 MB and no
-frame is dropped, rejected or lost on a machine that other processes leave idle (the drops are not yet
-always 0, see the expected failure)."""
+frame is dropped, rejected or lost on a machine that other processes leave idle."""
 
 from __future__ import annotations
 
@@ -88,16 +87,12 @@ def test_the_daemon_keeps_up_with_30_hz(soak):
     assert soak["daemon_cpu_ms_per_frame"] < PERIOD_MS, (soak["daemon_cpu_ms_per_frame"], soak["processing_ms_p50"])
 
 
-@pytest.mark.xfail(
-    strict=False,
-    reason="0 to 4 of 1,800 frames dropped after warm-up on the idle 2-core machine (0 in 7 runs of 11); whether a "
-    "step took over a period or two frames arrived together is in the soak's drop_seconds (the slowest step of "
-    "each second with drops)",
-)
 def test_no_frame_is_dropped_at_30_hz(soak):
-    """On a machine otherwise idle (as CI's is) no frame is dropped after warm-up. Other processes busy on the 2
-    cores take the daemon's time, and the drops they cause are theirs: the drop count is then reported, not
-    judged."""
+    """On a machine otherwise idle (as CI's is) no frame is dropped after warm-up. The daemon keeps the newest
+    frame only, so a frame is dropped when two newer ones arrive while one step runs: a step of over two frame
+    periods (67 ms at 30 Hz), or frames bunched in transport; after warm-up its slowest step is about half that.
+    Other processes busy on the 2 cores take the daemon's time, and the drops they cause are theirs: the drop
+    count is then reported, not judged."""
     machine = soak["machine"]
     if machine["other_cpu_cores"] > MAX_OTHER_CPU_CORES:
         pytest.skip(
