@@ -179,8 +179,8 @@ MUTANTS = (
     Mutant(
         "T_k < to <=",
         P + "sphere_model.cpp",
-        "if (counts_[s] < min_points_) continue;",
-        "if (counts_[s] <= min_points_) continue;",
+        "if (distances_.size(s) < min_points_) continue;",
+        "if (distances_.size(s) <= min_points_) continue;",
     ),
     Mutant(
         "radius quantile rank ceil to floor",
@@ -209,9 +209,9 @@ MUTANTS = (
     ),
     Mutant(
         "distance sign: + r*_k",
-        P + "collision.cpp",
-        "const double d = (p - centres_.col(k)).norm() - r_k;",
-        "const double d = (p - centres_.col(k)).norm() + r_k;",
+        P + "collision.hpp",
+        "return (p - centres_.col(k)).norm() - r_k;",
+        "return (p - centres_.col(k)).norm() + r_k;",
     ),
     Mutant(
         "conservative takes the farther pair",

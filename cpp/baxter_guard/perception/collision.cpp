@@ -58,8 +58,8 @@ double SphereSurface::distance(const Eigen::Vector3d& p, Eigen::Vector3d& surfac
   double best = std::numeric_limits<double>::infinity(), surface_radius = 0.0;
   std::int32_t nearest = -1;
   for (const std::int32_t k : spheres_) {
-    const double r_k = radius(k, p);
-    const double d = (p - centres_.col(k)).norm() - r_k;
+    double r_k;
+    const double d = sphereDistance(k, p, r_k);
     if (d < best) best = d, nearest = k, surface_radius = r_k;
   }
   sphere = nearest;
@@ -76,8 +76,8 @@ double CarvedSphereSurface::distance(const Eigen::Vector3d& p, Eigen::Vector3d& 
   std::array<Candidate, kCarvedCandidates> nearest;
   nearest.fill({std::numeric_limits<double>::infinity(), -1, 0.0});
   for (const std::int32_t k : spheres_) {
-    const double r_k = radius(k, p);
-    const double d = (p - centres_.col(k)).norm() - r_k;
+    double r_k;
+    const double d = sphereDistance(k, p, r_k);
     if (d >= nearest.back().distance) continue;
     std::size_t slot = nearest.size() - 1;
     while (slot > 0 && nearest[slot - 1].distance > d) nearest[slot] = nearest[slot - 1], --slot;

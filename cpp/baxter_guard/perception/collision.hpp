@@ -68,6 +68,11 @@ class SphereSurface : public RobotSurface {
   double radius(std::int32_t k, const Eigen::Vector3d& p) const {
     return directions_ ? directions_->radius(k, p.cast<float>(), radii_[k]) : radii_[k];
   }
+  /// The distance from p to sphere k's surface, |p - x_k| - r*_k (negative inside); r_k gets r*_k towards p.
+  double sphereDistance(std::int32_t k, const Eigen::Vector3d& p, double& r_k) const {
+    r_k = radius(k, p);
+    return (p - centres_.col(k)).norm() - r_k;
+  }
 
  protected:
   const Eigen::Matrix3Xd& centres_;   // x_k
