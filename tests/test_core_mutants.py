@@ -4,10 +4,6 @@ stages are gtests (cpp/tests/test_stage_edges.cpp)."""
 
 from __future__ import annotations
 
-import importlib.util
-import sys
-from pathlib import Path
-
 import numpy as np
 import pytest
 
@@ -49,15 +45,3 @@ def test_an_approaching_obstacle_is_reported_at_its_measured_distance_not_the_fi
     assert reported.distance == pytest.approx(truth_m, abs=0.005)
     np.testing.assert_allclose(reported.p_obstacle_camera, reported.p_obstacle_raw_camera, rtol=0, atol=1e-9)
     assert reported.distance < lagging.distance
-
-
-def test_every_mutant_of_the_mutation_check_finds_its_snippet_once():
-    """The mutation check stops before building when a snippet of its MUTANTS no longer occurs exactly once
-    (the code it mutates was reworded); this says so at `make test`, with the mutant and its file."""
-    root = Path(__file__).resolve().parent.parent
-    spec = importlib.util.spec_from_file_location("mutation_check", root / "tools" / "mutation_check.py")
-    check = importlib.util.module_from_spec(spec)
-    sys.modules[spec.name] = check  # its dataclasses look their module up there
-    spec.loader.exec_module(check)
-    lines = [check.locate(mutant, root)[1] for mutant in check.MUTANTS]  # SetupError names the mutant
-    assert len(lines) == len(check.MUTANTS) >= 28
