@@ -6,7 +6,9 @@ the failure):
    forearm has its mean far behind the palm;
 2. a hand touching the arm joins a robot superpixel and, by eq. 9, becomes robot;
 3. spheres the camera never saw keep radius 0: an obstacle above a hidden link is reported too far;
-4. a calibration error between the recorded and the true camera pose.
+4. a calibration error between the recorded and the true camera pose;
+5. (the guard's own, before its envelopes learned only while they move) a hand resting beside a
+   still arm, within the noise margin of its envelope, was absorbed into it.
 
 The scenes are analytic: the test robot as capsules, exact ray casting, exact distances. (The
 simulator's scenes of the same kinds, on the real Baxter meshes with Kinect noise, are scored by
@@ -63,6 +65,13 @@ def frames(robot, obstacles: list[Sphere], objects: list[Box] = ()):
     return scene, image, [empty.depth] * LEARNING_FRAMES + [image.depth] * 5
 
 
+def noise_margin_m(z_m: float) -> float:
+    """m(z): the margin by which a measured surface point may lie beyond the true surface."""
+    noise = CONFIG.sensor_noise
+    sigma_z_m = noise.sigma_a_m + noise.sigma_b_per_m * (z_m - 0.4) ** 2
+    return max(noise.margin_min_m, noise.margin_sigmas * sigma_z_m)
+
+
 def true_left(scene, image) -> float:
     return true_arm_distance(scene, 1, visible_points(image, CONFIG.camera, KIND_OBSTACLE))[0]
 
@@ -99,8 +108,7 @@ def test_a_hand_touching_the_arm_is_split_from_it(test_robot, gap_m):
     hand_px = (image.kind == KIND_OBSTACLE) & (image.depth > 0)
     assert (guard.labels[hand_px] == LABEL_OBSTACLE).mean() > 0.5
     z_m = float(np.median(image.z_m[hand_px]))
-    noise = CONFIG.sensor_noise
-    margin_m = max(noise.margin_min_m, noise.margin_sigmas * (noise.sigma_a_m + noise.sigma_b_per_m * (z_m - 0.4) ** 2))
+    margin_m = noise_margin_m(z_m)
     d = guard.arms["left"].distance
     assert d is not None and truth - 0.005 <= d <= truth + 2.5 * margin_m
     assert d < CONFIG.avoidance.critical_distance_m
@@ -129,6 +137,34 @@ def test_an_obstacle_above_a_link_the_camera_never_saw_is_measured_at_its_surfac
     assert detection_correct(guard.arms["left"].distance, truth, D_OBS)
     without_prior = run(test_robot, "guard-no-occlusion-prior", depths)  # the ablation row
     assert not detection_correct(without_prior.arms["left"].distance, truth, D_OBS)
+
+
+RESTING_FRAMES = 150  # 5 s
+
+
+@pytest.mark.parametrize("gap_m", [0.0, 0.01, 0.02])
+def test_a_hand_resting_beside_a_still_arm_is_not_absorbed(test_robot, gap_m):
+    """A hand-sized sphere `gap_m` from the still left upper arm for 5 s. Its points within the noise
+    margin of the learned envelope stay robot; updated every frame (the ablation row), the envelope
+    grows by a tenth of what it took in each frame until the whole hand is robot and no obstacle is
+    left (within 2 s). Updated only while the sphere moves, it does not: every frame reports the hand at
+    most 1 cm nearer than the truth and at most 2.5 noise margins farther."""
+    hand = Sphere(to_camera([0.0, 0.35, 0.8 + CAPSULE_RADIUS + gap_m + 0.05]), 0.05)
+    scene, image, depths = frames(test_robot, [hand])
+    depths = depths[:LEARNING_FRAMES] + depths[-1:] * RESTING_FRAMES
+    truth = true_left(scene, image)
+    hand_px = (image.kind == KIND_OBSTACLE) & (image.depth > 0)
+    z_m = float(np.median(image.z_m[hand_px]))
+    margin_m = noise_margin_m(z_m)
+    reported = {}
+    for method in ("guard", "guard-envelope-every-frame"):
+        guard = Guard(method_config(CONFIG, method), test_robot, T_camera_base=T_CAMERA_BASE)
+        reported[method] = [
+            guard.step(depth, joints(test_robot), i / 30).arms["left"].distance for i, depth in enumerate(depths)
+        ]
+    resting = reported["guard"][LEARNING_FRAMES:]
+    assert all(d is not None and truth - 0.01 <= d <= truth + 2.5 * margin_m for d in resting), (truth, resting)
+    assert reported["guard-envelope-every-frame"][-1] is None  # absorbed
 
 
 def rotated(T: np.ndarray, angle_deg: float, axis, offset_m) -> np.ndarray:

@@ -137,8 +137,9 @@ def test_method_config():
     large = method_config(CONFIG, "previous-large")
     assert large.method.name == "previous" and large.roi.radius_m == 2 * CONFIG.roi.radius_m
     assert CONFIG.method.name == "guard" and CONFIG.roi.radius_m == 0.4  # not modified in place
-    # Each ablation row is the guard method with exactly one rule switched off: a flag set false,
-    # or the seeding frame's k-means capped like every other frame.
+    # Each ablation row is the guard method with exactly one rule switched off: a flag set false, the
+    # envelope's motion threshold set to 0 (updated every frame), or the seeding frame's k-means capped
+    # like every other frame.
     default = CONFIG.model_dump()
     for name in (m for m in METHODS if m.startswith("guard-")):
         changed = method_config(CONFIG, name).model_dump()
@@ -152,6 +153,8 @@ def test_method_config():
         section, key = switched[0]
         if (section, key) == ("superpixels", "seed_iterations"):
             assert changed[section][key] == CONFIG.superpixels.max_iterations, name
+        elif (section, key) == ("sphere_model", "envelope_motion_m"):
+            assert changed[section][key] == 0.0 < default[section][key], name
         else:
             assert changed[section][key] is False, name
     with pytest.raises(ValueError, match="unknown method 'newest'"):

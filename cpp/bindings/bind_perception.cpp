@@ -101,6 +101,7 @@ void bindPerception(py::module_& m) {
       .def_readwrite("learn_centres", &PipelineConfig::learn_centres)
       .def_readwrite("link_envelope_bound", &PipelineConfig::link_envelope_bound)
       .def_readwrite("sphere_max_offset_m", &PipelineConfig::sphere_max_offset_m)
+      .def_readwrite("envelope_motion_m", &PipelineConfig::envelope_motion_m)
       .def_readwrite("kmeans_seed_iterations", &PipelineConfig::kmeans_seed_iterations)
       .def_readwrite("carve_free_space", &PipelineConfig::carve_free_space)
       .def_readwrite("smooth_obstacle_depth", &PipelineConfig::smooth_obstacle_depth)

@@ -30,11 +30,11 @@ TEST(SphereModel, SeededEnvelopeIsTheMaxAndTheFirstUpdateSetsTheRadius) {
   for (int i = 0; i < 20; ++i) addPoint(p, 0, 0, 0, 0, 0.01f * static_cast<float>(i + 1), 0.0f);
   const std::vector<std::uint8_t> robot(20, 1);
   SphereModel model(0.9, 20, 0.0, 0.75, 1.0, /*seed_first_update=*/true);
-  model.update(p, robot, 1);
+  model.update(p, robot, Eigen::Matrix3Xd::Zero(3, 1));
   EXPECT_NEAR(model.radii()[0], 0.15, 1e-6);      // the 15th of 20: no filtering from 0
   EXPECT_NEAR(model.envelopes()[0], 0.20, 1e-6);  // the max
   EXPECT_EQ(model.updates()[0], 1);
-  model.update(p, robot, 1);
+  model.update(p, robot, Eigen::Matrix3Xd::Zero(3, 1));
   EXPECT_NEAR(model.radii()[0], 0.15, 1e-6);  // eq. 10 from there on: a fixed point
   EXPECT_EQ(model.updates()[0], 2);
 }
@@ -45,8 +45,8 @@ TEST(SphereModel, SpheresNeverSeenTakeTheLargestRadiusOfTheirSegment) {
   for (int i = 0; i < 20; ++i) addPoint(p, 0, 0, 0, 1, 0.06f, 0.0f);
   const std::vector<std::uint8_t> robot(40, 1);
   SphereModel model(0.9, 20, 0.0, 1.0, 1.0, true);
-  model.update(p, robot, 4);                // spheres 2 and 3 are never seen
-  model.applyOcclusionPrior({0, 0, 0, 1});  // 0, 1, 2 on segment 0; 3 alone on segment 1
+  model.update(p, robot, Eigen::Matrix3Xd::Zero(3, 4));  // spheres 2 and 3 are never seen
+  model.applyOcclusionPrior({0, 0, 0, 1});               // 0, 1, 2 on segment 0; 3 alone on segment 1
   EXPECT_NEAR(model.radii()[2], 0.06, 1e-6);
   EXPECT_NEAR(model.envelopes()[2], 0.06, 1e-6);
   EXPECT_EQ(model.radii()[3], 0.0);           // nothing seen on its segment

@@ -217,6 +217,14 @@ class SphereModelConfig(_Section):
         le=MAX_ROBOT_DISTANCE_M,
         description="guard method: a link's sphere centres move at most this far from its skeleton points",
     )
+    envelope_motion_m: float = Field(
+        0.01,
+        ge=0,
+        le=MAX_ROBOT_DISTANCE_M,
+        description="guard method: once learned, a sphere's envelope R*_k is updated only on frames where its "
+        "centre has moved this far (camera frame) since the envelope's last update; standing still, the envelope "
+        "grew from a hand resting within the noise margin beyond it until the hand was absorbed (0: every frame)",
+    )
     directional: bool = Field(
         True,
         description="guard method: each sphere also keeps its radius per direction bin (24, in its link's frame), "

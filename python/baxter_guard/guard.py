@@ -46,6 +46,7 @@ PIPELINE_FIELDS = {
     "sphere_model.directional": "directional_radii",
     "sphere_model.learn_centres": "learn_centres",
     "sphere_model.max_centre_offset_m": "sphere_max_offset_m",
+    "sphere_model.envelope_motion_m": "envelope_motion_m",
     "obstacles.object_radius_m": "object_radius_m",
     "obstacles.obstacle_radius_m": "obstacle_radius_m",
     "obstacles.surface_obstacles": "surface_obstacles",

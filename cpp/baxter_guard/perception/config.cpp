@@ -60,6 +60,7 @@ void validate(const PipelineConfig& c) {
   requireIn("collision_filter", c.collision_filter, '[', 0, 1, ')');
   requireIn("previous_radius_m", c.previous_radius_m, '(', 0, kMaxRobotDistanceM, ']');
   requireIn("sphere_max_offset_m", c.sphere_max_offset_m, '[', 0, kMaxRobotDistanceM, ']');
+  requireIn("envelope_motion_m", c.envelope_motion_m, '[', 0, kMaxRobotDistanceM, ']');
   requireIn("envelope_quantile", c.envelope_quantile, '(', 0, 1, ']');
   requireIn("jump_reset_m", c.jump_reset_m, '(', 0, kMaxRadiusM, ']');
   requireIn("sphere_learned_updates", c.sphere_learned_updates, '[', 0, kMaxLearnedUpdates, ']');

@@ -57,6 +57,7 @@ struct PipelineConfig {
   bool learn_centres = true;          // a movable link's spheres move across it to the middle of its outline
   double sphere_max_offset_m = 0.1;   // ... by at most this
   double envelope_quantile = 1.0;     // R_k: this quantile of |p - x_k| bounds the robot's points
+  double envelope_motion_m = 0.01;    // a learned R*_k is updated only once its centre moved this far (0: always)
   double jump_reset_m = 0.1;          // the collision filter restarts when p_co jumps farther (eq. 13)
   int sphere_learned_updates = 10;    // a sphere's envelope is trusted after this many updates
   int obstacle_min_points = 5;        // an obstacle superpixel has at least this many points within d_obs

@@ -27,7 +27,8 @@ Pipeline::Pipeline(const RobotModel& robot, const SkeletonModel& skeleton, const
       stages_((validate(config), makeStages(config))),
       spheres_(config.sphere_filter, config.sphere_min_points, config.sphere_initial_radius_m,
                config.sphere_radius_quantile, config.envelope_quantile,
-               config.method == Method::Guard && config.seed_spheres),
+               config.method == Method::Guard && config.seed_spheres,
+               config.method == Method::Guard ? config.envelope_motion_m : 0.0, config.sphere_learned_updates),
       directions_(config.sphere_filter, config.sphere_min_points, config.sphere_radius_quantile, config.seed_spheres,
                   config.sphere_learned_updates),
       centres_(config.sphere_filter, config.sphere_min_points, config.sphere_max_offset_m),
@@ -97,7 +98,7 @@ void Pipeline::process(const std::uint16_t* depth, const Eigen::VectorXd& q, dou
         requireObjectContact(roi_, cluster_, skeleton_.end_effectors_camera, config_.object_contact_m,
                              out.superpixel_labels, surface_buffers_, point_labels_);
     }
-    spheres_.update(roi_, point_labels_.model, sphere_count);
+    spheres_.update(roi_, point_labels_.model, skeleton_.points_camera);
     // The directions for the skeleton set above; the centres for the next frame.
     if (directional) directions_.update(roi_, point_labels_.model);
     if (moving_centres) centres_.update(roi_, point_labels_.model, skeleton_, free_space);

@@ -8,20 +8,25 @@
 namespace baxter_guard {
 
 SphereModel::SphereModel(double filter_factor, int min_points, double initial_radius_m, double radius_quantile,
-                         double envelope_quantile, bool seed_first_update)
+                         double envelope_quantile, bool seed_first_update, double envelope_motion_m,
+                         int learned_updates)
     : k_fr_(filter_factor),
       min_points_(min_points),
       initial_radius_m_(initial_radius_m),
       radius_quantile_(radius_quantile),
       envelope_quantile_(envelope_quantile),
-      seed_first_update_(seed_first_update) {}
+      seed_first_update_(seed_first_update),
+      envelope_motion_m_(envelope_motion_m),
+      learned_updates_(learned_updates) {}
 
-void SphereModel::update(const RoiPoints& points, const std::vector<std::uint8_t>& is_robot, int sphere_count) {
-  const auto k = static_cast<std::size_t>(sphere_count);
+void SphereModel::update(const RoiPoints& points, const std::vector<std::uint8_t>& is_robot,
+                         const Eigen::Matrix3Xd& centres) {
+  const auto k = static_cast<std::size_t>(centres.cols());
   if (radii_.size() != k) {  // r*_k(0): the paper starts from 0
     radii_.assign(k, initial_radius_m_);
     envelopes_.assign(k, initial_radius_m_);
     updates_.assign(k, 0);
+    envelope_centres_ = centres;
   }
   raw_radii_.assign(k, 0.0f);
   raw_envelopes_.assign(k, 0.0f);
@@ -45,7 +50,15 @@ void SphereModel::update(const RoiPoints& points, const std::vector<std::uint8_t
     if (distances_.size(s) < min_points_) continue;  // T_k: too few visible points would shrink the sphere wrongly
     const double k_fr = seed_first_update_ && updates_[s] == 0 ? 0.0 : k_fr_;
     radii_[s] = k_fr * radii_[s] + (1.0 - k_fr) * raw_radii_[s];  // eq. 10
-    envelopes_[s] = k_fr * envelopes_[s] + (1.0 - k_fr) * raw_envelopes_[s];
+    // What a sphere's envelope bounds changes only as the sphere moves against the camera. Standing still,
+    // it would grow from a hand resting within the noise margin beyond it, whose points stay robot: by
+    // (1 - k_fr) of the margin a frame, until the hand is absorbed.
+    const bool still = envelope_motion_m_ > 0.0 && updates_[s] >= learned_updates_ &&
+                       (centres.col(s) - envelope_centres_.col(s)).norm() < envelope_motion_m_;
+    if (!still) {
+      envelopes_[s] = k_fr * envelopes_[s] + (1.0 - k_fr) * raw_envelopes_[s];
+      envelope_centres_.col(s) = centres.col(s);
+    }
     ++updates_[s];
   }
   radii_out_ = radii_;

@@ -9,6 +9,8 @@
 #include "baxter_guard/perception/grouped_values.hpp"
 #include "baxter_guard/perception/roi.hpp"
 
+#include <Eigen/Core>
+
 #include <cstdint>
 #include <vector>
 
@@ -20,16 +22,20 @@ class SphereModel {
   /// envelope_quantile the same for the envelope R_k that bounds the robot's points.
   /// `seed_first_update`: a sphere's first update sets r*_k = r_k (and R*_k) instead of filtering
   /// from initial_radius_m, so the model is whole after one frame rather than after ~1/(1 - k_fr).
+  /// `envelope_motion_m` > 0: once a sphere has `learned_updates` updates, its envelope is updated only on
+  /// frames where its centre has moved at least that far from where the envelope was last updated.
   SphereModel(double filter_factor, int min_points, double initial_radius_m, double radius_quantile = 1.0,
-              double envelope_quantile = 1.0, bool seed_first_update = false);
+              double envelope_quantile = 1.0, bool seed_first_update = false, double envelope_motion_m = 0.0,
+              int learned_updates = 0);
 
   /// One update (§3.3.3): robot points (is_robot[i] != 0) join their nearest x_k; spheres with at
-  /// least T_k points take r_k (the q-quantile distance) through the filter of eq. 10.
-  /// `sphere_count` is the number of x_k this frame; a change resets the radii.
-  void update(const RoiPoints& points, const std::vector<std::uint8_t>& is_robot, int sphere_count);
+  /// least T_k points take r_k (the q-quantile distance) through the filter of eq. 10, and R_k likewise
+  /// (see the constructor for when a learned sphere's envelope is not updated). `centres` are this
+  /// frame's x_k (camera frame, metres); their number is the number of spheres, and a change resets them.
+  void update(const RoiPoints& points, const std::vector<std::uint8_t>& is_robot, const Eigen::Matrix3Xd& centres);
   /// Forgets the model: until the next update no sphere has a radius, an envelope or an update.
   void reset() {
-    radii_.clear(), envelopes_.clear(), radii_out_.clear(), envelopes_out_.clear();
+    radii_.clear(), envelopes_.clear(), radii_out_.clear(), envelopes_out_.clear(), envelope_centres_.resize(3, 0);
     updates_.clear(), distances_.clear();
   }
 
@@ -54,7 +60,10 @@ class SphereModel {
   double radius_quantile_;
   double envelope_quantile_;
   bool seed_first_update_;
+  double envelope_motion_m_;
+  int learned_updates_;
   std::vector<double> radii_, envelopes_, radii_out_, envelopes_out_;
+  Eigen::Matrix3Xd envelope_centres_;  // where each sphere's envelope was last updated
   std::vector<std::int32_t> updates_;
   std::vector<double> segment_radius_, segment_envelope_;
   std::vector<float> raw_radii_, raw_envelopes_;

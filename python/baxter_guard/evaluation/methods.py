@@ -77,6 +77,10 @@ METHODS: dict[str, tuple[str, dict[str, dict]]] = {
         "guard, spheres centred on their skeleton points (centres not learned)",
         {"method": {"name": "guard"}, "sphere_model": {"learn_centres": False}},
     ),
+    "guard-envelope-every-frame": (
+        "guard, a learned sphere's envelope updated every frame, also while the sphere stands still",
+        {"method": {"name": "guard"}, "sphere_model": {"envelope_motion_m": 0.0}},
+    ),
     "guard-isotropic": (
         "guard, one radius per sphere (no direction bins)",
         {"method": {"name": "guard"}, "sphere_model": {"directional": False}},
