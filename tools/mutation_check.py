@@ -200,6 +200,12 @@ MUTANTS = (
         "radii_out_[s] = std::max(radii_[s], segment_radius_[g]);",
         "radii_out_[s] = radii_[s];",
     ),
+    Mutant(
+        "envelope learns while still",
+        P + "sphere_model.cpp",
+        "    if (!still) {",
+        "    if (true) {",
+    ),
     # Stage 9, eq. 13: the collision pair.
     Mutant(
         "eq13 k_fo to 1-k_fo",
