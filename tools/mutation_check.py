@@ -203,8 +203,8 @@ MUTANTS = (
     Mutant(
         "envelope learns while still",
         P + "sphere_model.cpp",
-        "    if (!still) {",
-        "    if (true) {",
+        "norm() < envelope_motion_m_;",
+        "norm() < 0.0;",
     ),
     # Stage 9, eq. 13: the collision pair.
     Mutant(
