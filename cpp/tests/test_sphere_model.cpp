@@ -149,3 +149,14 @@ TEST(SphereModel, WithoutAMotionThresholdTheEnvelopeLearnsEveryFrame) {
   model.update(pointsOfSphere0(20, 0.12f), robot, centresAtOrigin(1));
   EXPECT_NEAR(model.envelopes()[0], 0.11, 1e-7);
 }
+
+TEST(SphereModel, ASphereLearnedFromItsFirstUpdateStillTakesThatUpdatesEnvelope) {
+  // learned_after_updates = 0: a sphere is learned once updated, not before its first update, which
+  // sets its envelope although the sphere has not moved.
+  SphereModel model(0.5, 1, 0.0, 1.0, 1.0, true, 0.01, 0);
+  const std::vector<std::uint8_t> robot(20, 1);
+  model.update(pointsOfSphere0(20, 0.1f), robot, centresAtOrigin(1));
+  EXPECT_NEAR(model.envelopes()[0], 0.1, 1e-7);
+  model.update(pointsOfSphere0(20, 0.12f), robot, centresAtOrigin(1));  // learned and still
+  EXPECT_NEAR(model.envelopes()[0], 0.1, 1e-7);
+}

@@ -9,6 +9,7 @@
 
 #include "baxter_guard/kinematics/skeleton.hpp"
 #include "baxter_guard/perception/grouped_values.hpp"
+#include "baxter_guard/perception/learned.hpp"
 #include "baxter_guard/perception/roi.hpp"
 
 #include <Eigen/Core>
@@ -54,9 +55,7 @@ class DirectionalRadii {
   const std::vector<double>& radii() const { return radii_; }
 
  private:
-  bool learned(std::size_t g) const {
-    return g < updates_.size() && updates_[g] >= learned_updates_ && updates_[g] > 0;
-  }
+  bool learned(std::size_t g) const { return g < updates_.size() && isLearned(updates_[g], learned_updates_); }
 
   double k_fr_;
   int min_points_;

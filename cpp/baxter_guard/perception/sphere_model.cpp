@@ -53,7 +53,7 @@ void SphereModel::update(const RoiPoints& points, const std::vector<std::uint8_t
     // What a sphere's envelope bounds changes only as the sphere moves against the camera. Standing still,
     // it would grow from a hand resting within the noise margin beyond it, whose points stay robot: by
     // (1 - k_fr) of the margin a frame, until the hand is absorbed.
-    const bool still = envelope_motion_m_ > 0.0 && updates_[s] >= learned_updates_ &&
+    const bool still = envelope_motion_m_ > 0.0 && isLearned(updates_[s], learned_updates_) &&
                        (centres.col(s) - envelope_centres_.col(s)).norm() < envelope_motion_m_;
     if (!still) {
       envelopes_[s] = k_fr * envelopes_[s] + (1.0 - k_fr) * raw_envelopes_[s];

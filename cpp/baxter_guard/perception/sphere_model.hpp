@@ -7,6 +7,7 @@
 // so r_k is taken as a quantile q of those distances: the ⌈q·n⌉-th smallest; q = 1 is the max.
 
 #include "baxter_guard/perception/grouped_values.hpp"
+#include "baxter_guard/perception/learned.hpp"
 #include "baxter_guard/perception/roi.hpp"
 
 #include <Eigen/Core>

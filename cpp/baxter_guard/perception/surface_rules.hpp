@@ -6,6 +6,7 @@
 
 #include "baxter_guard/perception/classify.hpp"
 #include "baxter_guard/perception/directional_radii.hpp"
+#include "baxter_guard/perception/learned.hpp"
 #include "baxter_guard/perception/roi.hpp"
 
 #include <Eigen/Core>
@@ -35,7 +36,7 @@ struct SphereView {
   const std::vector<std::int32_t>* updates = nullptr;
   int learned_updates = 0;
   const DirectionalRadii* directions = nullptr;
-  bool learned(std::int32_t k) const { return (*updates)[k] >= learned_updates && (*updates)[k] > 0; }
+  bool learned(std::int32_t k) const { return isLearned((*updates)[k], learned_updates); }
   /// r*_k towards p (camera frame), and an upper bound of it over all directions.
   double radius(std::int32_t k, const Eigen::Vector3f& p) const {
     return directions ? directions->radius(k, p, (*radii)[k]) : (*radii)[k];
